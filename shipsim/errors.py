@@ -9,14 +9,23 @@ class ConfigError(ShipsimError, ValueError):
     """A configuration value, file or table is invalid. The message names the key path or file."""
 
 
+def short_repr(value, n=80):
+    """``repr(value)`` on one line and at most ``n`` characters (cut with a trailing '...'), for error messages."""
+    import re
+
+    r = re.sub(r"\s*\n\s*", " ", repr(value))
+    return r if len(r) <= n else r[: max(0, n - 3)] + "..."
+
+
 def check_positive(name, value, allow_zero=False):
-    """Raise :class:`ConfigError` unless ``value`` is a finite number > 0 (>= 0 with ``allow_zero``)."""
+    """Return ``float(value)``; raise a plain ``ValueError`` naming ``name`` (the caller's parameter) unless
+    ``value`` is a finite number > 0 (>= 0 with ``allow_zero``)."""
     import math
 
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ConfigError(f"{name}: must be a number, got {value!r}") from None
+        raise ValueError(f"{name}: must be a number, got {short_repr(value)}") from None
     if not math.isfinite(v) or (v < 0 if allow_zero else v <= 0):
-        raise ConfigError(f"{name}: must be {'>= 0' if allow_zero else '> 0'}, got {value!r}")
+        raise ValueError(f"{name}: must be {'>= 0' if allow_zero else '> 0'}, got {short_repr(value)}")
     return v

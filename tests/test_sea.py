@@ -8,6 +8,7 @@ import pytest
 
 from shipsim.constants import G
 from shipsim.errors import ConfigError
+from shipsim.sea.spectra import WaveSpectrum
 from shipsim.sea import (encounter_frequency, encounter_spectrum, make_spectrum, sea_state, spreading_function,
                          ittc_spectrum, jonswap_spectrum, bretschneider_spectrum, wrap_angle)
 from shipsim.sea.encounter import encounter_spectrum_pointwise, singular_frequency
@@ -73,7 +74,7 @@ def test_bretschneider_periods():
 
 
 def test_jonswap_guards():
-    with pytest.raises(ConfigError, match=r"sea.gamma: .*got 12"):
+    with pytest.raises(ValueError, match=r"^gamma: JONSWAP peak enhancement must be in \[1, 10\], got 12$"):
         jonswap_spectrum(W, 2.0, 8.0, 12)
     with pytest.warns(UserWarning, match="Tp/sqrt"):
         jonswap_spectrum(W, 2.0, 12.0, 3.3)
@@ -87,15 +88,41 @@ def test_spectra_limits_finite():
     assert ittc_spectrum(np.array([1e-3]), 14.0)[0] == 0.0
 
 
-def test_bad_inputs_messages():
-    with pytest.raises(ConfigError, match=r"sea.hs_m: must be >= 0, got -1"):
-        make_spectrum("ittc", -1)
-    with pytest.raises(ConfigError, match=r"sea.spectrum: unknown spectrum kind 'pm2'"):
-        make_spectrum("pm2", 1.0)
-    with pytest.raises(ConfigError, match="exactly one of tp_s, t1_s, tz_s"):
-        make_spectrum("bretschneider", 1.0)
-    with pytest.raises(ConfigError, match=r"sea.sea_state: must be an integer 0-9, got 11"):
-        sea_state(11)
+# Physics functions name their own parameter (never a config key) and raise a plain ValueError, one line.
+@pytest.mark.parametrize("call,msg", [
+    (lambda: make_spectrum("ittc", -1), "hs: must be >= 0, got -1"),
+    (lambda: make_spectrum("pm2", 1.0),
+     "kind: unknown spectrum kind 'pm2', expected one of ['ittc', 'bretschneider', 'jonswap']"),
+    (lambda: make_spectrum("bretschneider", 1.0),
+     "tp, t1, tz: give exactly one period for a two-parameter spectrum, got none"),
+    (lambda: make_spectrum("bretschneider", 1.0, tp=8.0, tz=6.0),
+     "tp, t1, tz: give exactly one period for a two-parameter spectrum, got tp=8.0, tz=6.0"),
+    (lambda: make_spectrum("ittc", 1.0, tp=8.0),
+     "tp: 'ittc' is the one-parameter spectrum of hs only (use 'bretschneider' to give a period), got tp=8.0"),
+    (lambda: make_spectrum("jonswap", 1.0, tp=8.0, gamma="big"), "gamma: must be a number, got 'big'"),
+    (lambda: make_spectrum("jonswap", 1.0, t1=-2.0), "t1: must be > 0, got -2.0"),
+    (lambda: make_spectrum("x" * 200, 1.0),
+     f"kind: unknown spectrum kind '{'x' * 76}..., expected one of ['ittc', 'bretschneider', 'jonswap']"),
+    (lambda: ittc_spectrum(W, float("nan")), "hs: must be >= 0, got nan"),
+    (lambda: bretschneider_spectrum(W, 1.0, tz=0.0), "tz: must be > 0, got 0.0"),
+    (lambda: jonswap_spectrum(W, 1.0, None), "tp: must be a number, got None"),
+    (lambda: jonswap_spectrum(W, 1.0, 4.0, 3.3, sigma_b=0.0), "sigma_b: must be > 0, got 0.0"),
+    (lambda: WaveSpectrum("pm", 1.0)(W), "kind: unknown spectrum kind 'pm', expected one of "
+     "['ittc', 'bretschneider', 'jonswap']"),
+    (lambda: sea_state(11), "code: must be an integer 0-9, got 11"),
+    (lambda: sea_state(2.5), "code: must be an integer 0-9, got 2.5"),
+    (lambda: sea_state("4"), "code: must be an integer 0-9, got '4'"),
+    (lambda: spreading_function(0.1, 0.0, "cos2s", -1.0), "s: must be > 0, got -1.0"),
+    (lambda: spreading_function(0.1, 0.0, "cos4", 2.0),
+     "kind: unknown spreading kind 'cos4', expected one of ['none', 'cos2s', 'cos2']"),
+    (lambda: direction_bins(0.0, "cos2", 2.0, 0), "n: must be an integer >= 1, got 0"),
+    (lambda: direction_bins(0.0, "cos2s", 2.0, "many"), "n: must be an integer >= 1, got 'many'"),
+])
+def test_bad_inputs_messages(call, msg):
+    with pytest.raises(ValueError) as e:
+        call()
+    assert type(e.value) is ValueError and not isinstance(e.value, ConfigError)
+    assert str(e.value) == msg and "\n" not in msg
 
 
 def test_sea_state_table():

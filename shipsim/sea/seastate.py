@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..errors import ConfigError
+from ..errors import short_repr
 
 
 @dataclass(frozen=True)
@@ -40,13 +40,13 @@ SEA_STATES = {
 
 
 def sea_state(code):
-    """Return the :class:`SeaState` for WMO code 0-9; a clear error otherwise."""
+    """Return the :class:`SeaState` for WMO code 0-9; ``ValueError`` naming ``code`` otherwise."""
     try:
         c = int(code)
         if c != code:
             raise ValueError
-    except (TypeError, ValueError):
-        raise ConfigError(f"sea.sea_state: must be an integer 0-9, got {code!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"code: must be an integer 0-9, got {short_repr(code)}") from None
     if c not in SEA_STATES:
-        raise ConfigError(f"sea.sea_state: must be an integer 0-9, got {code!r}")
+        raise ValueError(f"code: must be an integer 0-9, got {short_repr(code)}")
     return SEA_STATES[c]

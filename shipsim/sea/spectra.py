@@ -18,7 +18,7 @@ import numpy as np
 from scipy import integrate, special
 
 from ..constants import G
-from ..errors import ConfigError, check_positive
+from ..errors import check_positive, short_repr
 
 SPECTRUM_KINDS = ("ittc", "bretschneider", "jonswap")
 
@@ -58,24 +58,24 @@ def ittc_spectrum(omega, hs):
     S : ndarray [m^2 s/rad], shape of ``omega``. Peak at (0.8 B)^(1/4) rad/s; m0 = A / (4B) = (Hs/4)^2 to 0.3 %
     (the ITTC constants are rounded).
     """
-    hs = check_positive("sea.hs_m", hs, allow_zero=True)
+    hs = check_positive("hs", hs, allow_zero=True)
     if hs == 0.0:
         return np.zeros_like(np.asarray(omega, dtype=float))
     return _pm_shape(omega, ITTC_A, ITTC_B_COEF / hs**2)
 
 
 def _tp_from(hs, tp=None, t1=None, tz=None):
-    given = [(n, v) for n, v in (("tp_s", tp), ("t1_s", t1), ("tz_s", tz)) if v is not None]
+    given = [(n, v) for n, v in (("tp", tp), ("t1", t1), ("tz", tz)) if v is not None]
     if len(given) != 1:
-        raise ConfigError(
-            f"sea: give exactly one of tp_s, t1_s, tz_s for a two-parameter spectrum, got {[n for n, _ in given] or 'none'}")
+        got = ", ".join(f"{n}={short_repr(v, 30)}" for n, v in given) or "none"
+        raise ValueError(f"tp, t1, tz: give exactly one period for a two-parameter spectrum, got {got}")
     name, val = given[0]
-    val = check_positive(f"sea.{name}", val)
+    val = check_positive(name, val)
     # exact ratios for the Pierson-Moskowitz shape B = 5/4 wp^4:  T1 = Tp / ((5/4)^(1/4) Gamma(3/4)),
     # Tz = Tp / (pi 5/4)^(1/4)
-    if name == "tp_s":
+    if name == "tp":
         return val
-    if name == "t1_s":
+    if name == "t1":
         return val * (1.25**0.25 * special.gamma(0.75))
     return val * (math.pi * 1.25) ** 0.25
 
@@ -87,7 +87,7 @@ def bretschneider_spectrum(omega, hs, tp=None, t1=None, tz=None):
     Give exactly one period: ``tp`` (peak), ``t1`` (mean, 2 pi m0/m1 = 0.772 Tp) or ``tz``
     (zero-crossing, 2 pi sqrt(m0/m2) = 0.710 Tp), all [s]. ``omega`` [rad/s]; returns [m^2 s/rad].
     """
-    hs = check_positive("sea.hs_m", hs, allow_zero=True)
+    hs = check_positive("hs", hs, allow_zero=True)
     tp = _tp_from(hs, tp, t1, tz)
     wp = 2 * math.pi / tp
     if hs == 0.0:
@@ -122,12 +122,16 @@ def jonswap_spectrum(omega, hs, tp, gamma=3.3, sigma_a=JONSWAP_SIGMA_A, sigma_b=
     [1, 10] raises, a steepness outside that band warns.
     ``omega`` [rad/s], ``hs`` [m], ``tp`` [s]; returns [m^2 s/rad].
     """
-    hs = check_positive("sea.hs_m", hs, allow_zero=True)
-    tp = check_positive("sea.tp_s", tp)
-    gamma = float(gamma)
-    if not (1.0 <= gamma <= 10.0):
-        raise ConfigError(f"sea.gamma: JONSWAP peak enhancement must be in [1, 10], got {gamma!r}")
-    for n, s in (("sea.sigma_a", sigma_a), ("sea.sigma_b", sigma_b)):
+    hs = check_positive("hs", hs, allow_zero=True)
+    tp = check_positive("tp", tp)
+    try:
+        g = float(gamma)
+    except (TypeError, ValueError):
+        raise ValueError(f"gamma: must be a number, got {short_repr(gamma)}") from None
+    if not (1.0 <= g <= 10.0):
+        raise ValueError(f"gamma: JONSWAP peak enhancement must be in [1, 10], got {short_repr(gamma)}")
+    gamma = g
+    for n, s in (("sigma_a", sigma_a), ("sigma_b", sigma_b)):
         check_positive(n, s)
     if hs > 0:
         r = tp / math.sqrt(hs)
@@ -172,7 +176,7 @@ class WaveSpectrum:
             return bretschneider_spectrum(omega, self.hs, tp=self.tp)
         if self.kind == "jonswap":
             return jonswap_spectrum(omega, self.hs, self.tp, gamma=self.gamma)
-        raise ConfigError(f"sea.spectrum: unknown spectrum kind {self.kind!r}, expected one of {SPECTRUM_KINDS}")
+        raise ValueError(f"kind: unknown spectrum kind {short_repr(self.kind)}, expected one of {list(SPECTRUM_KINDS)}")
 
     @property
     def peak_frequency(self):
@@ -201,16 +205,26 @@ class WaveSpectrum:
 
 
 def make_spectrum(kind, hs, tp=None, t1=None, tz=None, gamma=3.3):
-    """Build a :class:`WaveSpectrum` from config-style parameters, validating them (errors name the key)."""
-    if kind not in SPECTRUM_KINDS:
-        raise ConfigError(f"sea.spectrum: unknown spectrum kind {kind!r}, expected one of {list(SPECTRUM_KINDS)}")
-    hs = check_positive("sea.hs_m", hs, allow_zero=True)
+    """Build a :class:`WaveSpectrum`, validating the parameters (``ValueError`` naming the parameter).
+
+    ``kind`` one of :data:`SPECTRUM_KINDS`; ``hs`` [m] >= 0; exactly one period ``tp``, ``t1`` or ``tz`` [s] for
+    'bretschneider' and 'jonswap', none for 'ittc'; ``gamma`` JONSWAP peak enhancement in [1, 10].
+    """
+    if not isinstance(kind, str) or kind not in SPECTRUM_KINDS:
+        raise ValueError(f"kind: unknown spectrum kind {short_repr(kind)}, expected one of {list(SPECTRUM_KINDS)}")
+    hs = check_positive("hs", hs, allow_zero=True)
     if kind == "ittc":
-        if any(v is not None for v in (tp, t1, tz)):
-            raise ConfigError("sea.spectrum: 'ittc' is the one-parameter spectrum of Hs only; "
-                              "use 'bretschneider' to give a period")
+        given = [(n, v) for n, v in (("tp", tp), ("t1", t1), ("tz", tz)) if v is not None]
+        if given:
+            got = ", ".join(f"{n}={short_repr(v, 30)}" for n, v in given)
+            raise ValueError(f"{given[0][0]}: 'ittc' is the one-parameter spectrum of hs only (use 'bretschneider' "
+                             f"to give a period), got {got}")
         return WaveSpectrum("ittc", hs)
     tp = _tp_from(hs, tp, t1, tz)
-    spec = WaveSpectrum(kind, hs, tp, float(gamma))
+    try:
+        g = float(gamma)
+    except (TypeError, ValueError):
+        raise ValueError(f"gamma: must be a number, got {short_repr(gamma)}") from None
+    spec = WaveSpectrum(kind, hs, tp, g)
     spec(np.array([1.0]))  # validate now, not on first use
     return spec

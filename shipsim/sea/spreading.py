@@ -7,7 +7,7 @@ import math
 import numpy as np
 from scipy import special
 
-from ..errors import ConfigError
+from ..errors import check_positive, short_repr
 
 SPREADING_KINDS = ("none", "cos2s", "cos2")
 
@@ -30,13 +30,12 @@ def spreading_function(theta, theta0=0.0, kind="cos2s", s=10.0):
     """
     d = wrap_angle(np.asarray(theta, dtype=float) - theta0)
     if kind == "cos2s":
-        if not (s > 0 and math.isfinite(s)):
-            raise ConfigError(f"sea.spreading_s: must be > 0, got {s!r}")
+        s = check_positive("s", s)
         logc = (2 * s - 1) * math.log(2.0) + 2 * special.gammaln(s + 1) - math.log(math.pi) - special.gammaln(2 * s + 1)
         return np.exp(logc) * np.abs(np.cos(d / 2)) ** (2 * s)
     if kind == "cos2":
         return np.where(np.abs(d) < np.pi / 2, (2 / np.pi) * np.cos(d) ** 2, 0.0)
-    raise ConfigError(f"sea.spreading: unknown kind {kind!r}, expected one of {list(SPREADING_KINDS)}")
+    raise ValueError(f"kind: unknown spreading kind {short_repr(kind)}, expected one of {list(SPREADING_KINDS)}")
 
 
 def direction_bins(theta0, kind, s=10.0, n=15):
@@ -47,8 +46,12 @@ def direction_bins(theta0, kind, s=10.0, n=15):
     """
     if kind == "none":
         return np.array([float(theta0)]), np.array([1.0])
-    if int(n) < 1:
-        raise ConfigError(f"sea.num_directions: must be >= 1, got {n!r}")
+    try:
+        ok = int(n) >= 1
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise ValueError(f"n: must be an integer >= 1, got {short_repr(n)}")
     half = np.pi if kind == "cos2s" else np.pi / 2
     edges = np.linspace(-half, half, int(n) + 1)
     x, wq = np.polynomial.legendre.leggauss(20)
