@@ -220,30 +220,33 @@ def test_permittivity_broadcasts():
 # ---------------------------------------------------------------- errors
 
 @pytest.mark.parametrize("kw,msg", [
-    (dict(temperature_c=-2.5), "sea.temperature_c: must be in [-2, 40] degC, got -2.5"),
-    (dict(temperature_c=41), "sea.temperature_c: must be in [-2, 40] degC, got 41.0"),
-    (dict(temperature_c=[10, float("nan")]), "sea.temperature_c: must be in [-2, 40] degC, got nan"),
-    (dict(temperature_c="warm"), "sea.temperature_c: must be a number, got 'warm'"),
-    (dict(salinity_psu=-1), "sea.salinity_psu: must be in [0, 40] psu, got -1.0"),
-    (dict(salinity_psu=45), "sea.salinity_psu: must be in [0, 40] psu, got 45.0"),
-    (dict(frequency_hz=0.0), "radar.carrier_hz: must be in (0, 1e+12] Hz, got 0.0"),
-    (dict(frequency_hz=-3e9), "radar.carrier_hz: must be in (0, 1e+12] Hz, got -3000000000.0"),
-    (dict(frequency_hz=2e12), "radar.carrier_hz: must be in (0, 1e+12] Hz, got 2000000000000.0"),
-    (dict(model="debye"), "water model: must be one of ['itu-r-p527-6', 'meissner-wentz-2004'], got 'debye'"),
+    (dict(temperature_c=-2.5), "temperature_c: must be in [-2, 40] degC, got -2.5"),
+    (dict(temperature_c=41), "temperature_c: must be in [-2, 40] degC, got 41.0"),
+    (dict(temperature_c=[10, float("nan")]), "temperature_c: must be in [-2, 40] degC, got nan"),
+    (dict(temperature_c="warm"), "temperature_c: must be a number, got 'warm'"),
+    (dict(salinity_psu=-1), "salinity_psu: must be in [0, 40] psu, got -1.0"),
+    (dict(salinity_psu=45), "salinity_psu: must be in [0, 40] psu, got 45.0"),
+    (dict(frequency_hz=0.0), "frequency_hz: must be in (0, 1e+12] Hz, got 0.0"),
+    (dict(frequency_hz=-3e9), "frequency_hz: must be in (0, 1e+12] Hz, got -3000000000.0"),
+    (dict(frequency_hz=2e12), "frequency_hz: must be in (0, 1e+12] Hz, got 2000000000000.0"),
+    (dict(model="debye"), "model: must be one of ['itu-r-p527-6', 'meissner-wentz-2004'], got 'debye'"),
 ])
 def test_permittivity_errors(kw, msg):
     args = dict(frequency_hz=3e9, temperature_c=20.0, salinity_psu=35.0) | kw
     for fn in (seawater_permittivity, effective_conductivity):
-        with pytest.raises(ConfigError) as e:
+        with pytest.raises(ValueError) as e:
             fn(**args)
+        assert type(e.value) is ValueError and not isinstance(e.value, ConfigError)
         assert str(e.value) == msg and "\n" not in msg
 
 
 def test_conductivity_errors():
-    with pytest.raises(ConfigError, match=r"^sea\.temperature_c: must be in \[-2, 40\] degC, got 50\.0$"):
+    with pytest.raises(ValueError, match=r"^temperature_c: must be in \[-2, 40\] degC, got 50\.0$") as e:
         seawater_conductivity(50.0, 35.0)
-    with pytest.raises(ConfigError, match=r"^sea\.salinity_psu: must be in \[0, 40\] psu, got 40\.5$"):
+    assert type(e.value) is ValueError
+    with pytest.raises(ValueError, match=r"^salinity_psu: must be in \[0, 40\] psu, got 40\.5$") as e:
         seawater_conductivity(20.0, [35.0, 40.5])
+    assert type(e.value) is ValueError
 
 
 @pytest.mark.parametrize("args,msg", [
@@ -253,8 +256,11 @@ def test_conductivity_errors():
     ((complex("nan"), 0.1, "V"), "eps: must be finite, got (nan+0j)"),
     ((81.0, -0.1, "H"), "grazing_rad: must be in [0, 1.5708], got -0.1"),
     ((81.0, [0.1, 2.0], "H"), "grazing_rad: must be in [0, 1.5708], got 2.0"),
+    (("sea", 0.1, "V"), "eps: must be a complex number, got 'sea'"),
+    ((81.0, 0.1, "V" * 100), f"polarization: must be 'V' or 'H', got '{'V' * 76}..."),
 ])
 def test_fresnel_errors(args, msg):
-    with pytest.raises(ConfigError) as e:
+    with pytest.raises(ValueError) as e:
         fresnel_reflection(*args)
+    assert type(e.value) is ValueError and not isinstance(e.value, ConfigError)
     assert str(e.value) == msg

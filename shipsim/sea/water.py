@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import short_repr
 
 #: Vacuum permittivity [F/m] (CODATA 2018)
 EPS0 = 8.8541878128e-12
@@ -65,22 +65,22 @@ class DebyeParameters:
 
 
 def _checked(name, value, lo, hi, lo_open=False, unit=""):
-    """Float array of ``value``; ConfigError naming ``name`` and the first bad value unless all lie in range."""
+    """Float array of ``value``; ValueError naming ``name`` and the first bad value unless all lie in range."""
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ConfigError(f"{name}: must be a number, got {value!r}") from None
+        raise ValueError(f"{name}: must be a number, got {short_repr(value)}") from None
     bad = ~np.isfinite(a) | (a > hi) | ((a <= lo) if lo_open else (a < lo))
     if np.any(bad):
         v = float(a[bad].flat[0])
         interval = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]{unit}"
-        raise ConfigError(f"{name}: must be in {interval}, got {v!r}")
+        raise ValueError(f"{name}: must be in {interval}, got {v!r}")
     return a
 
 
 def _check_model(model):
     if model not in WATER_MODELS:
-        raise ConfigError(f"water model: must be one of {list(WATER_MODELS)}, got {model!r}")
+        raise ValueError(f"model: must be one of {list(WATER_MODELS)}, got {short_repr(model)}")
 
 
 def seawater_conductivity(temperature_c, salinity_psu):
@@ -96,8 +96,8 @@ def seawater_conductivity(temperature_c, salinity_psu):
     ``temperature_c`` T [degC] in [-2, 40], ``salinity_psu`` S [psu] in [0, 40], broadcast together.
     Zero for pure water (S = 0); 4.2914 S/m at 15 degC, 35 psu (the PSS-78 reference conductivity).
     """
-    t = _checked("sea.temperature_c", temperature_c, *TEMPERATURE_RANGE_C, unit=" degC")
-    s = _checked("sea.salinity_psu", salinity_psu, *SALINITY_RANGE_PSU, unit=" psu")
+    t = _checked("temperature_c", temperature_c, *TEMPERATURE_RANGE_C, unit=" degC")
+    s = _checked("salinity_psu", salinity_psu, *SALINITY_RANGE_PSU, unit=" psu")
     sigma35 = 2.903602 + t * (8.607e-2 + t * (4.738817e-4 + t * (-2.991e-6 + t * 4.3047e-9)))
     r15 = s * (37.5109 + s * (5.45216 + s * 1.4409e-2)) / (1004.75 + s * (182.283 + s))
     alpha0 = (6.9431 + s * (3.2841 - s * 9.9486e-2)) / (84.850 + s * (69.024 + s))
@@ -159,7 +159,7 @@ def seawater_permittivity(frequency_hz, temperature_c=20.0, salinity_psu=35.0, m
     All three broadcast together. Returns complex, the broadcast shape (a numpy scalar for scalar inputs).
     At 3 GHz, 20 degC, 35 psu: 69.75 - j 39.87 (sigma_eff = 6.65 S/m).
     """
-    f = _checked("radar.carrier_hz", frequency_hz, 0.0, FREQUENCY_MAX_HZ, lo_open=True, unit=" Hz")
+    f = _checked("frequency_hz", frequency_hz, 0.0, FREQUENCY_MAX_HZ, lo_open=True, unit=" Hz")
     p = debye_parameters(temperature_c, salinity_psu, model)
     eps = ((p.eps_s - p.eps_1) / (1.0 + 1j * f / p.f1_hz) + (p.eps_1 - p.eps_inf) / (1.0 + 1j * f / p.f2_hz)
            + p.eps_inf - 1j * p.sigma_s_m / (2.0 * np.pi * f * EPS0))
@@ -209,12 +209,15 @@ def fresnel_reflection(eps, grazing_rad, polarization):
     """
     pol = polarization.upper() if isinstance(polarization, str) else polarization
     if pol not in ("V", "H"):
-        raise ConfigError(f"polarization: must be 'V' or 'H', got {polarization!r}")
-    e = np.asarray(eps, dtype=complex)
+        raise ValueError(f"polarization: must be 'V' or 'H', got {short_repr(polarization)}")
+    try:
+        e = np.asarray(eps, dtype=complex)
+    except (TypeError, ValueError):
+        raise ValueError(f"eps: must be a complex number, got {short_repr(eps)}") from None
     if np.any(~np.isfinite(e)):
-        raise ConfigError(f"eps: must be finite, got {complex(e[~np.isfinite(e)].flat[0])!r}")
+        raise ValueError(f"eps: must be finite, got {complex(e[~np.isfinite(e)].flat[0])!r}")
     if np.any(e.imag > 0):
-        raise ConfigError(f"eps: must have Im(eps) <= 0 (passive medium, exp(+j omega t)), "
+        raise ValueError(f"eps: must have Im(eps) <= 0 (passive medium, exp(+j omega t)), "
                           f"got {complex(e[e.imag > 0].flat[0])!r}")
     psi = _checked("grazing_rad", grazing_rad, 0.0, math.pi / 2)
     sin_psi = np.sin(psi)
