@@ -1,5 +1,6 @@
 """RAOs and motion synthesis against analytic limits and independent integrals."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -196,9 +197,41 @@ def test_table_missing_file(tmp_path):
         load_rao_table(tmp_path / "nope.csv")
 
 
-def test_unknown_dof_error():
-    with pytest.raises(ConfigError, match=r"motion.dofs: unknown DOF 'bounce'"):
-        synthesize_motion(SS4, RAO, 0.0, 0.0, dofs=("bounce",))
+# Physics code names its own parameter (never a config key such as ship.roll_period_s) in a plain ValueError.
+@pytest.mark.parametrize("call,msg", [
+    (lambda: synthesize_motion(SS4, RAO, 0.0, 0.0, dofs=("bounce",)),
+     "dofs: unknown DOF 'bounce', expected a subset of ['surge', 'sway', 'heave', 'roll', 'pitch', 'yaw']"),
+    (lambda: synthesize_motion(SS4, RAO, 0.0, 0.0, dofs="roll"),
+     "dofs: must be a sequence of DOF names (a subset of ['surge', 'sway', 'heave', 'roll', 'pitch', 'yaw']), "
+     "got 'roll'"),
+    (lambda: synthesize_motion(SS4, RAO, 0.0, 0.0, num_frequencies=0),
+     "num_frequencies: must be an integer >= 1, got 0"),
+    (lambda: synthesize_motion(SS4, RAO, -1.0, 0.0), "speed: must be >= 0, got -1.0"),
+    (lambda: synthesize_motion(SS4, RAO, float("nan"), 0.0), "speed: must be >= 0, got nan"),
+    (lambda: synthesize_motion(SS4, RAO, 0.0, 0.0, spreading="cos3"),
+     "spreading: unknown spreading kind 'cos3', expected one of ['none', 'cos2s', 'cos2']"),
+    (lambda: synthesize_motion(SS4, RAO, 0.0, 0.0, spreading="cos2s", spreading_s=0.0),
+     "spreading_s: must be > 0, got 0.0"),
+    (lambda: synthesize_motion(SS4, RAO, 0.0, 0.0, spreading="cos2", num_directions=0),
+     "num_directions: must be an integer >= 1, got 0"),
+    (lambda: synthesize_motion(SS4, RAO, 0.0, 0.0, num_frequencies=5).synthesize(np.zeros((2, 3))),
+     "t: must be 1-D, got shape (2, 3)"),
+    (lambda: dataclasses.replace(LCU_1610, length=-1.0), "length: must be > 0, got -1.0"),
+    (lambda: dataclasses.replace(LCU_1610, gm=0), "gm: must be > 0, got 0"),
+    (lambda: dataclasses.replace(LCU_1610, yaw_period="long"), "yaw_period: must be a number, got 'long'"),
+    (lambda: dataclasses.replace(LCU_1610, roll_period=-4.1), "roll_period: must be > 0, got -4.1"),
+    (lambda: dataclasses.replace(LCU_1610, block_coefficient=0.1), "block_coefficient: must be in [0.2, 1], got 0.1"),
+    (lambda: dataclasses.replace(LCU_1610, block_coefficient=None),
+     "block_coefficient: must be a number, got None"),
+    (lambda: dataclasses.replace(LCU_1610, roll_damping=2.0), "roll_damping: damping ratio must be in (0, 2), got 2.0"),
+    (lambda: dataclasses.replace(LCU_1610, yaw_damping=float("nan")),
+     "yaw_damping: damping ratio must be in (0, 2), got nan"),
+])
+def test_bad_inputs_messages(call, msg):
+    with pytest.raises(ValueError) as e:
+        call()
+    assert type(e.value) is ValueError and not isinstance(e.value, ConfigError)
+    assert str(e.value) == msg and "\n" not in msg
 
 
 @pytest.mark.parametrize("omega,mu_deg", [(0.9, 130.0), (0.5, 30.0), (1.4, 75.0), (0.05, 45.0)])

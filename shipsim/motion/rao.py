@@ -33,10 +33,18 @@ from pathlib import Path
 import numpy as np
 
 from ..constants import G, RHO_SEAWATER
-from ..errors import ConfigError, check_positive
+from ..errors import ConfigError, check_positive, short_repr
 
 DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 ROTATIONS = ("roll", "pitch", "yaw")
+
+
+def _number(name, value):
+    """float(value), or a ValueError naming ``name``."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: must be a number, got {short_repr(value)}") from None
 
 
 @dataclass(frozen=True)
@@ -63,16 +71,17 @@ class ShipParticulars:
     source: str = ""
 
     def __post_init__(self):
+        """Validate the particulars: ``ValueError`` naming the field (never a config key)."""
         for k in ("length", "beam", "draught", "gm", "yaw_period"):
-            check_positive(f"ship.{k}", getattr(self, k))
-        if not (0.2 <= self.block_coefficient <= 1.0):
-            raise ConfigError(f"ship.block_coefficient: must be in [0.2, 1], got {self.block_coefficient!r}")
+            check_positive(k, getattr(self, k))
+        if not (0.2 <= _number("block_coefficient", self.block_coefficient) <= 1.0):
+            raise ValueError(f"block_coefficient: must be in [0.2, 1], got {short_repr(self.block_coefficient)}")
         for k in ("roll_damping", "yaw_damping"):
             v = getattr(self, k)
-            if not (0.0 < v < 2.0):
-                raise ConfigError(f"ship.{k}: damping ratio must be in (0, 2), got {v!r}")
+            if not (0.0 < _number(k, v) < 2.0):
+                raise ValueError(f"{k}: damping ratio must be in (0, 2), got {short_repr(v)}")
         if self.roll_period is not None:
-            check_positive("ship.roll_period_s", self.roll_period)
+            check_positive("roll_period", self.roll_period)
 
     @property
     def displacement(self):

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import check_positive, short_repr
 from ..sea.encounter import encounter_frequency
-from ..sea.spreading import direction_bins
+from ..sea.spreading import SPREADING_KINDS, direction_bins
 from .rao import DOFS
 
 #: bytes of the complex phasor table per chunk (bounds memory for long records)
@@ -99,7 +99,7 @@ class MotionModel:
         matrix product per chunk, no trigonometry per sample); otherwise direct evaluation, chunked."""
         t = np.asarray(t, dtype=float)
         if t.ndim != 1:
-            raise ValueError("t must be 1-D")
+            raise ValueError(f"t: must be 1-D, got shape {t.shape}")
         nt = t.size
         rows = [DOFS.index(d) for d in self.enabled]
         out = [np.zeros((6, nt)) for _ in range(3)]
@@ -147,6 +147,21 @@ class MotionModel:
         return out
 
 
+def _checked_dofs(dofs):
+    """The DOF names of ``dofs`` in DOFS order; ValueError naming ``dofs`` for a string or an unknown name."""
+    if isinstance(dofs, str):
+        raise ValueError(f"dofs: must be a sequence of DOF names (a subset of {list(DOFS)}), got {short_repr(dofs)}")
+    try:
+        names = list(dofs)
+    except TypeError:
+        raise ValueError(f"dofs: must be a sequence of DOF names (a subset of {list(DOFS)}), "
+                         f"got {short_repr(dofs)}") from None
+    for d in names:
+        if not isinstance(d, str) or d not in DOFS:
+            raise ValueError(f"dofs: unknown DOF {short_repr(d)}, expected a subset of {list(DOFS)}")
+    return tuple(d for d in DOFS if d in names)
+
+
 def _equal_weight_edges(w, weight, n):
     cw = np.concatenate([[0.0], np.cumsum(0.5 * (weight[1:] + weight[:-1]) * np.diff(w))])
     cw /= cw[-1]
@@ -172,15 +187,27 @@ def synthesize_motion(spectrum, rao, speed, chi0, *, dofs=DOFS, num_frequencies=
     seed / rng : seed of a numpy PCG64 Generator, or a Generator
     band : (omega_lo, omega_hi) [rad/s]; default from the spectrum's 1e-5 tails
     """
-    for d in dofs:
-        if d not in DOFS:
-            raise ConfigError(f"motion.dofs: unknown DOF {d!r}, expected a subset of {list(DOFS)}")
-    if int(num_frequencies) < 1:
-        raise ConfigError(f"motion.num_frequencies: must be >= 1, got {num_frequencies!r}")
-    if speed < 0:
-        raise ConfigError(f"ship.speed: must be >= 0, got {speed!r}")
-    n = int(num_frequencies)
-    enabled = tuple(d for d in DOFS if d in dofs)
+    enabled = _checked_dofs(dofs)
+    try:
+        n = int(num_frequencies)
+    except (TypeError, ValueError, OverflowError):
+        n = 0
+    if n < 1:
+        raise ValueError(f"num_frequencies: must be an integer >= 1, got {short_repr(num_frequencies)}")
+    speed = check_positive("speed", speed, allow_zero=True)
+    # checked here so that the message names this function's parameters, not direction_bins' (s, n)
+    if not isinstance(spreading, str) or spreading not in SPREADING_KINDS:
+        raise ValueError(f"spreading: unknown spreading kind {short_repr(spreading)}, "
+                         f"expected one of {list(SPREADING_KINDS)}")
+    if spreading == "cos2s":
+        spreading_s = check_positive("spreading_s", spreading_s)
+    if spreading != "none":
+        try:
+            nd_ok = int(num_directions) >= 1
+        except (TypeError, ValueError, OverflowError):
+            nd_ok = False
+        if not nd_ok:
+            raise ValueError(f"num_directions: must be an integer >= 1, got {short_repr(num_directions)}")
     rng = rng if rng is not None else np.random.default_rng(seed)
     if band is None:
         band = spectrum.frequency_range(1e-5) if hasattr(spectrum, "frequency_range") else (0.05, 6.0)
