@@ -204,3 +204,30 @@ def test_parallel_synthesis_is_bit_identical_to_serial():
     finally:
         numba.set_num_threads(n0)
     assert np.array_equal(a, b) and np.array_equal(ra, rb)
+
+
+# Physics code names its own parameter (never a config key such as radar.pulse_width_s) in a plain ValueError.
+@pytest.mark.parametrize("call,msg", [
+    (lambda: LFMPulse(100e6, 10e-6, 50e6),
+     "fs: must be >= the LFM bandwidth 1e+08 Hz (complex sampling), got 5e+07"),
+    (lambda: LFMPulse(1e6, 1e-9, 2e6),
+     "width: pulse has 1 samples at fs = 2e+06 Hz, need >= 2; give a longer pulse or a higher sampling rate, "
+     "got 1e-09 s"),
+    (lambda: LFMPulse(100e6, 1e-2, 120e6),
+     "width: 1200001 samples per pulse exceeds the limit 200000 (width * fs), got 0.01 s at fs = 1.2e+08 Hz"),
+    (lambda: LFMPulse(100e6, 10e-6, 120e6, edge_fraction=0.6), "edge_fraction: must be in [0, 0.5], got 0.6"),
+    (lambda: LFMPulse(100e6, float("nan"), 120e6), "width: must be > 0, got nan"),
+    (lambda: LFMPulse(-1.0, 10e-6, 120e6), "bandwidth: must be > 0, got -1.0"),
+    (lambda: LFMPulse(100e6, 10e-6, 120e6, window="kaiser"),
+     "window: unknown window 'kaiser', expected one of ['rect', 'hann', 'hamming', 'blackman', 'taylor', "
+     "'blackmanharris']"),
+    (lambda: window_broadening("kaiser"),
+     "name: unknown window 'kaiser', expected one of ['rect', 'hann', 'hamming', 'blackman', 'taylor', "
+     "'blackmanharris']"),
+])
+def test_bad_inputs_messages(call, msg):
+    from shipsim.errors import ConfigError
+    with pytest.raises(ValueError) as e:
+        call()
+    assert type(e.value) is ValueError and not isinstance(e.value, ConfigError)
+    assert str(e.value) == msg and "\n" not in msg

@@ -19,7 +19,7 @@ from functools import cached_property
 import numpy as np
 from scipy.signal import get_window
 
-from ..errors import ConfigError
+from ..errors import check_positive, short_repr
 
 WINDOWS = ("rect", "hann", "hamming", "blackman", "taylor", "blackmanharris")
 
@@ -32,7 +32,7 @@ def taper(name, n):
         from scipy.signal.windows import taylor
         return taylor(n, nbar=5, sll=40, norm=False, sym=True)
     if name not in WINDOWS:
-        raise ConfigError(f"radar.window: unknown window {name!r}, expected one of {list(WINDOWS)}")
+        raise ValueError(f"name: unknown window {short_repr(name)}, expected one of {list(WINDOWS)}")
     return get_window(name, n, fftbins=False)
 
 
@@ -61,17 +61,22 @@ class LFMPulse:
     oversample: int = 256
 
     def __post_init__(self):
+        """Validate the pulse: ``ValueError`` naming the field (never a config key)."""
+        for k in ("bandwidth", "width", "fs"):
+            check_positive(k, getattr(self, k))
         if self.fs < self.bandwidth:
-            raise ConfigError(f"radar.sampling_rate_hz: must be >= the LFM bandwidth {self.bandwidth:g} Hz "
-                              f"(complex sampling), got {self.fs:g}")
+            raise ValueError(f"fs: must be >= the LFM bandwidth {self.bandwidth:g} Hz (complex sampling), "
+                             f"got {self.fs:g}")
         if self.num_samples < 2:
-            raise ConfigError(f"radar.pulse_width_s: pulse has {self.num_samples} samples at "
-                              f"{self.fs:g} Hz; give a longer pulse or a higher sampling rate")
+            raise ValueError(f"width: pulse has {self.num_samples} samples at fs = {self.fs:g} Hz, need >= 2; "
+                             f"give a longer pulse or a higher sampling rate, got {self.width:g} s")
         if not (0.0 <= self.edge_fraction <= 0.5):
-            raise ConfigError(f"radar.pulse_edge_fraction: must be in [0, 0.5], got {self.edge_fraction!r}")
+            raise ValueError(f"edge_fraction: must be in [0, 0.5], got {short_repr(self.edge_fraction)}")
         if self.num_samples > 200_000:
-            raise ConfigError(f"radar.pulse_width_s: {self.num_samples} samples per pulse exceeds the limit "
-                              "200000 (pulse_width_s * sampling_rate_hz)")
+            raise ValueError(f"width: {self.num_samples} samples per pulse exceeds the limit 200000 (width * fs), "
+                             f"got {self.width:g} s at fs = {self.fs:g} Hz")
+        if not isinstance(self.window, str) or self.window not in WINDOWS:
+            raise ValueError(f"window: unknown window {short_repr(self.window)}, expected one of {list(WINDOWS)}")
 
     @property
     def chirp_rate(self):
