@@ -1,5 +1,7 @@
 """RAOs and motion synthesis against analytic limits and independent integrals."""
 
+import concurrent.futures
+import copy
 import dataclasses
 import math
 
@@ -120,6 +122,64 @@ def test_seeded_bit_identical_and_dof_switch():
     p = synthesize_motion(SS4, RAO, 3.0, 0.8, seed=7, dofs=("pitch",)).synthesize(np.arange(0, 10, 0.002))
     assert np.all(p["roll"] == 0) and np.all(p["heave"] == 0)
     np.testing.assert_allclose(p["pitch"], a["pitch"], atol=1e-12)
+
+
+def test_with_dofs_selects_and_validates():
+    m = synthesize_motion(SS4, RAO, 3.0, 0.8, seed=7, dofs=("heave", "roll", "pitch"), num_frequencies=40)
+    t = np.arange(0, 10, 0.01)
+    full = m.synthesize(t)
+    r = m.with_dofs(["pitch", "roll"])
+    assert r.enabled == ("roll", "pitch") and r.available == ("heave", "roll", "pitch")
+    assert m.enabled == ("heave", "roll", "pitch")  # the original is untouched
+    assert r.coef is m.coef and r.omega_e is m.omega_e  # same sea: shares the components, copies nothing
+    s = r.synthesize(t)
+    assert np.all(s["heave"] == 0) and s.rows_synthesized == 6 and full.rows_synthesized == 9
+    np.testing.assert_allclose(s["roll"], full["roll"], atol=1e-12)
+    assert r.with_dofs(["heave"]).synthesize(t, with_elevation=True).rows_synthesized == 4
+    assert m.with_dofs([]).synthesize(t).rows_synthesized == 0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        m.enabled = ("roll",)
+    for bad, msg in [
+        (("yaw",), "dofs: ['yaw'] not built into this model (it has coefficients for ['heave', 'roll', 'pitch']); "
+                   "pass them to synthesize_motion(dofs=...)"),
+        (("roll", "bounce"),
+         "dofs: unknown DOF 'bounce', expected a subset of ['surge', 'sway', 'heave', 'roll', 'pitch', 'yaw']"),
+        ("roll", "dofs: must be a sequence of DOF names (a subset of ['surge', 'sway', 'heave', 'roll', 'pitch', "
+                 "'yaw']), got 'roll'"),
+    ]:
+        with pytest.raises(ValueError) as e:
+            m.with_dofs(bad)
+        assert type(e.value) is ValueError and str(e.value) == msg
+
+
+def test_one_model_shared_by_threads_matches_serial():
+    # synthesize writes nothing to the model: two threads (one model, different DOF sets) give the serial series
+    m = synthesize_motion(SS4, RAO, 3.0, 0.8, seed=11, num_frequencies=120)
+    info = copy.deepcopy(m.info)
+    t = np.arange(0, 30, 0.002)
+    sets = [("roll",), ("heave", "pitch"), DOFS, ("yaw", "sway"), ()]
+    jobs = [(d, e) for d in sets for e in (False, True)] * 2
+
+    def run(job):
+        d, elev = job
+        return m.with_dofs(d).synthesize(t, with_elevation=elev)
+
+    serial = [run(j) for j in jobs]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as ex:
+        threaded = list(ex.map(run, jobs))
+    # the model itself, shared by two threads
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as ex:
+        both = list(ex.map(lambda e: m.synthesize(t, with_elevation=e), (False, True, False, True)))
+    for (d, elev), a, b in zip(jobs, serial, threaded):
+        assert a.enabled == b.enabled == tuple(x for x in DOFS if x in d)
+        assert a.rows_synthesized == b.rows_synthesized == (3 * len(d) + elev if d else 0)
+        for k in ("displacement", "velocity", "acceleration"):
+            assert np.array_equal(getattr(a, k), getattr(b, k)), (d, elev, k)
+        assert (a.elevation is None) == (not elev) and (not elev or np.array_equal(a.elevation, b.elevation))
+    ref = m.synthesize(t, with_elevation=True)
+    for s in both:
+        assert np.array_equal(s.displacement, ref.displacement) and s.rows_synthesized in (18, 19)
+    assert m.info == info and m.enabled == DOFS
 
 
 def test_uniform_fast_path_matches_direct():

@@ -14,7 +14,8 @@ numpy Generator, so the same inputs give bit-identical series. Rates and acceler
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -34,6 +35,8 @@ class MotionSeries:
     ``displacement``, ``velocity``, ``acceleration``: float64 [6, Nt] in DOFS order (surge, sway, heave [m, m/s,
     m/s^2]; roll, pitch, yaw [rad, rad/s, rad/s^2]). Switched-off DOFs are zero rows (never synthesised).
     ``elevation``: wave elevation at the reference point [m] shape [Nt] (or None).
+    ``rows_synthesized``: rows of the complex amplitude matrix evaluated for this series (3 per enabled DOF --
+    displacement, rate, acceleration -- plus 1 for the elevation; 0 when nothing was evaluated).
     """
 
     t: np.ndarray
@@ -42,6 +45,7 @@ class MotionSeries:
     acceleration: np.ndarray
     enabled: tuple
     elevation: np.ndarray | None = None
+    rows_synthesized: int = 0
 
     def __getitem__(self, dof):
         return self.displacement[DOFS.index(dof)]
@@ -71,13 +75,19 @@ class MotionSeries:
         return self.velocity[0:3].T
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class MotionModel:
     """Wave components and their per-DOF complex amplitudes: the frozen random sea seen by the ship.
 
     ``omega`` wave frequency [rad/s] shape [N]; ``chi`` encounter angle [rad] shape [N]; ``omega_e`` [rad/s] shape
     [N] (signed); ``coef`` complex [6, N]: A_{i,n} exp(j(eps_n + arg H_i)); ``wave_coef`` complex [N]: elevation
     amplitudes with phase eps_n; ``variance`` [6]: sum |coef|^2 / 2, the exact response variance.
+    ``enabled``: the DOFs :meth:`synthesize` evaluates; ``available``: the DOFs that have coefficients (the
+    ``dofs`` the model was built for; default ``enabled``), from which :meth:`with_dofs` may choose.
+    ``info``: build diagnostics, read-only by convention.
+
+    Immutable: the dataclass is frozen and :meth:`synthesize` writes nothing to the model, so one model may be
+    shared by cases and threads; per-case variants come from :meth:`with_dofs` (a shallow copy sharing the arrays).
     """
 
     omega: np.ndarray
@@ -88,11 +98,30 @@ class MotionModel:
     variance: np.ndarray
     enabled: tuple
     speed: float
-    info: dict = field(default_factory=dict)
+    info: dict = dataclasses.field(default_factory=dict)
+    available: tuple | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "enabled", tuple(self.enabled))
+        if self.available is None:
+            object.__setattr__(self, "available", self.enabled)
+        else:
+            object.__setattr__(self, "available", tuple(self.available))
 
     @property
     def num_components(self):
         return self.omega.size
+
+    def with_dofs(self, dofs):
+        """A copy of this model with only ``dofs`` enabled (same components, phases and coefficients, so each
+        DOF's series is unchanged by which others are on). ``dofs``: iterable of DOF names, each one of
+        ``available``; ValueError naming ``dofs`` otherwise. The copy shares the arrays and ``info``."""
+        enabled = _checked_dofs(dofs)
+        missing = [d for d in enabled if d not in self.available]
+        if missing:
+            raise ValueError(f"dofs: {short_repr(missing)} not built into this model (it has coefficients for "
+                             f"{list(self.available)}); pass them to synthesize_motion(dofs=...)")
+        return dataclasses.replace(self, enabled=enabled)
 
     def synthesize(self, t, with_elevation=False):
         """Evaluate the motion at times ``t`` [s] (1-D). Uniform ``t`` uses a chunked phasor table (one complex
@@ -105,14 +134,13 @@ class MotionModel:
         out = [np.zeros((6, nt)) for _ in range(3)]
         elev = np.zeros(nt) if with_elevation else None
         if not rows or self.num_components == 0 or nt == 0:
-            return MotionSeries(t, *out, self.enabled, elev)
+            return MotionSeries(t, *out, self.enabled, elev, rows_synthesized=0)
         we = self.omega_e
         c = self.coef[rows]
         stack = [c, c * (1j * we), c * (-(we**2))]
         if with_elevation:
             stack.append(self.wave_coef[None, :])
         mat = np.concatenate(stack, axis=0)  # [3 r (+1), N]: only the enabled DOFs are synthesised
-        self.info["rows_synthesized"] = mat.shape[0]
         nr = len(rows)
         chunk = max(1, min(nt, _CHUNK_BYTES // (16 * self.num_components)))
         uniform = False
@@ -134,7 +162,7 @@ class MotionModel:
                 out[k][rows, s:e] = res[k * nr:(k + 1) * nr]
             if with_elevation:
                 elev[s:e] = res[3 * nr]
-        return MotionSeries(t, *out, self.enabled, elev)
+        return MotionSeries(t, *out, self.enabled, elev, rows_synthesized=int(mat.shape[0]))
 
     def evaluate_direct(self, t):
         """Reference evaluation at a few times [s] (float64 cos per component): displacement [6, Nt]."""
