@@ -1,12 +1,14 @@
-"""Command line: ``shipsim run``, ``shipsim validate``, ``shipsim bench``, ``shipsim results``.
+"""Command line: ``shipsim run | validate | plot | config | bench | results | scene``.
 
-Bad input prints one line ``shipsim: error: ...`` naming the key or file and the value, and exits with code 2.
+Bad input prints one line ``shipsim: error: ...`` naming the key or file and the value, and exits with code 2, before
+the first pulse; Ctrl-C exits with 130 and leaves no partial output. Each warning is shown once, on one line.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -14,109 +16,223 @@ from pathlib import Path
 from .errors import ShipsimError
 
 
+def _check_out(out):
+    """The output folder: refuse one under a file, an existing non-folder, or one that cannot be written."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ShipsimError(f"--out {out}: exists and is not a folder")
+    q = out
+    while not q.exists():
+        q = q.parent
+    if not q.is_dir():
+        raise ShipsimError(f"--out {out}: {q} is a file, not a folder")
+    if not os.access(q, os.W_OK | os.X_OK):
+        raise ShipsimError(f"--out {out}: {q} is not writable")
+    return out
+
+
 def _outputs(cfg, out):
-    name = cfg["name"]
-    files = {"result": out / f"{name}.nc"}
-    if cfg["outputs"]["figures"]:
-        files.update({"paper": out / f"{name}_paper.png", "radar": out / f"{name}_radar.png",
-                      "sea": out / f"{name}_sea.png"})
+    from .plotting import figure_files
+
+    files = {"result": out / f"{cfg.name}.nc"}
+    if cfg.outputs.figures:
+        files.update(figure_files(cfg.name, out))
     return files
 
 
-def cmd_run(args):
-    from . import config, io, scenario
+class _Bar:
+    """Progress on stderr (tqdm), fed by the orchestrator's ``progress(done, total, message)``."""
 
-    cfg = config.load(args.scenario)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ShipsimError(f"--out {out}: exists and is not a folder")
+    def __init__(self, label, enabled):
+        self.label, self.enabled, self.bar = label, enabled, None
+
+    def __call__(self, done, total, message=""):
+        if not self.enabled:
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, desc=self.label, unit="pulse", file=sys.stderr, dynamic_ncols=True,
+                            leave=True)
+        if message:
+            self.bar.set_postfix_str(message)
+        elif self.bar.postfix:
+            self.bar.set_postfix_str("")
+        self.bar.update(done - self.bar.n)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _show_warnings(caught):
+    seen = set()
+    for w in caught:
+        text = " ".join(str(w.message).split())
+        if text not in seen:
+            seen.add(text)
+            print(f"shipsim: warning: {text}", file=sys.stderr)
+
+
+def _load(arg):
+    from . import config
+    from .resources import scenario_path
+
+    return config.load(scenario_path(arg))
+
+
+def cmd_run(args):
+    from . import io
+    from .pipeline import build
+    from .pipeline.run import run
+
+    cfg = _load(args.scenario)
+    out = _check_out(args.out)
     files = _outputs(cfg, out)
     for p in files.values():  # refuse before any work, so nothing is lost or half-done
         io.check_writable(p, args.overwrite)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        res = scenario.run(cfg, progress=not args.quiet and sys.stderr.isatty() or args.progress)
-    for w in caught:
-        print(f"shipsim: warning: {w.message}", file=sys.stderr)
-    io.write_result(res, files["result"], overwrite=args.overwrite)
-    if "paper" in files:
+        build.plan(cfg)  # every check of the run, before any output folder is made
+        bar = _Bar(cfg.name, not args.quiet and (sys.stderr.isatty() or args.progress))
+        try:
+            res = run(cfg, progress=bar)
+        finally:
+            bar.close()
+    _show_warnings(caught)
+    ds = io.to_dataset(res)
+    out.mkdir(parents=True, exist_ok=True)
+    io.write_dataset(ds, files["result"], overwrite=args.overwrite)
+    if cfg.outputs.figures:
         from . import plotting
-        from .constants import KNOT
 
-        plotting.paper_figure(res, files["paper"], overwrite=args.overwrite)
-        plotting.radar_figure(res, files["radar"], overwrite=args.overwrite)
-        plotting.sea_figure(res.spectrum, cfg["ship"]["speed_kn"] * KNOT, math.radians(cfg["sea"]["heading_deg"]),
-                            res.rao, files["sea"], overwrite=args.overwrite)
-    print(f"shipsim: {cfg['name']}: {res.info['num_pulses']} pulses x {res.info['num_range_bins']} range bins, "
-          f"{res.info['num_scatterers']} scatterers, backend {cfg['backend']}, "
+        plotting.all_figures(ds, out, overwrite=args.overwrite, spectrum=res.spectrum, rao=res.rao)
+    print(f"shipsim: {cfg.name}: {res.info['num_pulses']} pulses x {res.info['num_range_bins']} range bins, "
+          f"{res.info['num_scatterers']} scatterers, backend {cfg.backend}, "
           f"{res.info['timing_s']['total']:.2f} s; reference SNR {res.info['snr_reference_db']:.1f} dB")
     for c in res.cases:
         m = c.metrics
         print(f"  case {c.name:<8} micro-Doppler extent {m['extent_hz']:7.2f} Hz  rms {m['rms_hz']:6.2f} Hz  "
-              f"spectrogram -20 dB extent {m['spectrogram_extent_20db_hz']:6.2f} Hz  "
+              f"spectrogram -20 dB spread {m['spectrogram_extent_20db_hz']:6.2f} Hz  "
               f"roll std {math.degrees(m['std_roll']):.2f} deg  pitch std {math.degrees(m['std_pitch']):.2f} deg")
-    for k, p in files.items():
+    for _k, p in files.items():
         print(f"  wrote {p}")
     return 0
 
 
 def cmd_validate(args):
+    from .pipeline import build
+
+    cfg = _load(args.scenario)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        p = build.plan(cfg)  # the same checks as a run, before its first pulse
+    _show_warnings(caught)
+    gib = p.estimates["memory_bytes"] / 2**30
+    print(f"shipsim: {args.scenario}: valid ({cfg.name}, backend {cfg.backend}, {p.num_pulses} pulses x "
+          f"{p.window.num_bins} range bins, cases {[c[0] for c in p.cases]}, about {gib:.2f} GiB)")
+    return 0
+
+
+def cmd_plot(args):
+    from . import io, plotting
+
+    path = Path(args.result)
+    if not path.is_file():
+        raise ShipsimError(f"{path}: result file not found")
+    try:
+        ds = io.read_result(path)
+    except Exception as e:  # noqa: BLE001 - any reader failure is a bad file
+        raise ShipsimError(f"{path}: not a shipsim result file ({type(e).__name__})") from None
+    if "resolved_config_json" not in ds.attrs:
+        raise ShipsimError(f"{path}: not a shipsim result file (no resolved_config_json attribute)")
+    out = _check_out(args.out or path.parent)
+    files = plotting.all_figures(ds, out, overwrite=args.overwrite)
+    for p in files.values():
+        print(f"  wrote {p}")
+    return 0
+
+
+def cmd_config(args):
     from . import config
+    from .resources import example_names, example_path
 
-    from . import scenario
+    if args.reference:
+        print(config.reference_markdown(), end="")
+    elif args.example:
+        print(example_path(args.example).read_text(), end="")
+    elif args.list:
+        print("\n".join(example_names()))
+    else:
+        import yaml
 
-    cfg = config.load(args.scenario)
-    # open every file the scenario names (RAO table, scatterers) and build the radar, as a run would
-    scenario.build_spectrum(cfg["sea"])
-    scenario.build_ship(cfg["ship"])
-    scenario.build_scatterers(cfg["ship"])
-    scenario.build_radar(cfg["radar"]).pulse.response_table
-    npulses = int(round(cfg["duration_s"] * cfg["radar"]["prf_hz"]))
-    print(f"shipsim: {args.scenario}: valid ({cfg['name']}, backend {cfg['backend']}, {npulses} pulses, "
-          f"cases {[c['name'] for c in cfg['cases']]})")
+        print(yaml.safe_dump(config.defaults(), sort_keys=False), end="")
     return 0
 
 
 def cmd_bench(args):
-    from . import bench
+    from .studies import bench
 
     return bench.main(args)
 
 
 def cmd_results(args):
-    from . import report
+    from .studies import paper
 
-    return report.main(args)
+    return paper.main(args)
 
 
 def cmd_scene(args):
+    from .io import check_writable
     from .rt.scenefile import write_scene
 
     out = Path(args.out)
+    for name, v in (("--frequency-hz", args.frequency_hz), ("--temperature-c", args.temperature_c),
+                    ("--salinity-psu", args.salinity_psu)):
+        if not math.isfinite(v):
+            raise ShipsimError(f"{name}: must be finite, got {v!r}")
     targets = [out / "landing_craft.xml", out / "meshes" / "lcu1610.ply", out / "meshes" / "sea.ply"]
-    from .io import check_writable
     for t in targets:
         check_writable(t, args.overwrite)
-    p = write_scene(out, args.frequency_hz, args.temperature_c, args.salinity_psu)
+    try:
+        p = write_scene(out, args.frequency_hz, args.temperature_c, args.salinity_psu, overwrite=args.overwrite)
+    except ValueError as e:
+        raise ShipsimError(str(e)) from None
     print(f"shipsim: wrote {p} and its meshes")
     return 0
 
 
 def build_parser():
+    from . import __version__
+
     p = argparse.ArgumentParser(prog="shipsim", description="Radar micro-Doppler of a ship in a seaway.")
+    p.add_argument("--version", action="version", version=f"shipsim {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
-    r = sub.add_parser("run", help="run a scenario YAML file")
+    r = sub.add_parser("run", help="run a scenario (a YAML file, or the name of a packaged example)")
     r.add_argument("scenario")
     r.add_argument("--out", default="results", help="output folder (default: results)")
     r.add_argument("--overwrite", action="store_true", help="replace existing result files")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--progress", action="store_true", help="progress bar even when stderr is not a terminal")
     r.set_defaults(func=cmd_run)
-    v = sub.add_parser("validate", help="validate a scenario YAML file")
+    v = sub.add_parser("validate", help="check a scenario as a run would, without running it")
     v.add_argument("scenario")
     v.set_defaults(func=cmd_validate)
+    pl = sub.add_parser("plot", help="redraw the figures of a saved result file")
+    pl.add_argument("result")
+    pl.add_argument("--out", default=None, help="folder for the figures (default: the result's folder)")
+    pl.add_argument("--overwrite", action="store_true", help="replace existing figures")
+    pl.set_defaults(func=cmd_plot)
+    c = sub.add_parser("config", help="print the default scenario (YAML), an example, or the key reference")
+    g = c.add_mutually_exclusive_group()
+    g.add_argument("--defaults", action="store_true", help="every key with its default (the default action)")
+    g.add_argument("--reference", action="store_true", help="docs/configuration.md: every key, unit, range")
+    g.add_argument("--example", default=None, help="print a packaged example scenario by name")
+    g.add_argument("--list", action="store_true", help="list the packaged example scenarios")
+    c.set_defaults(func=cmd_config)
     b = sub.add_parser("bench", help="benchmarks (see docs/benchmarks.md)")
-    b.add_argument("which", nargs="?", default="all", choices=["all", "motion", "radar", "accuracy", "rt"])
+    b.add_argument("which", nargs="?", default="all", choices=["all", "motion", "radar", "accuracy", "rt",
+                                                               "startup"])
     b.add_argument("--out", default=None, help="write the markdown table (and plot) here")
     b.add_argument("--quick", action="store_true", help="smaller sizes (for a smoke test)")
     b.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
@@ -125,6 +241,7 @@ def build_parser():
     s.add_argument("--out", default="docs", help="folder for results.md and figures (default: docs)")
     s.add_argument("--multipath", action="store_true", help="also run the multipath comparison (Sionna RT, ~1 min)")
     s.add_argument("--no-sionna", action="store_true", help="multipath comparison without Sionna (image method only)")
+    s.add_argument("--quick", action="store_true", help="one seed and short records (a smoke test)")
     s.add_argument("--overwrite", action="store_true", help="replace the existing results and figures")
     s.set_defaults(func=cmd_results)
     sc = sub.add_parser("scene", help="write the Mitsuba XML scene (ship hull and sea) for the ray tracer")
@@ -143,7 +260,7 @@ def main(argv=None):
     try:
         return args.func(args)
     except ShipsimError as e:
-        print(f"shipsim: error: {e}", file=sys.stderr)
+        print(f"shipsim: error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("shipsim: interrupted", file=sys.stderr)

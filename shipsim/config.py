@@ -1,252 +1,622 @@
-"""Scenario configuration: schema, defaults and validation.
+"""Scenario configuration: typed models (pydantic v2), one per section, validated with one-line errors.
 
-A scenario is a YAML mapping. Every key is declared in :data:`SCHEMA` with its type, default and range; units are
-in the key names (``_deg``, ``_kn``, ``_db``, ``_hz``, ``_m``, ``_s``). Validation fails on the first problem
-with one line naming the key path and the value, e.g. ``radar.prf_hz: must be > 0, got -5``.
-:func:`resolve` returns the full config with every default filled in (stored with each result).
+A scenario is a YAML mapping. Every key is a field of one of the section models below, with its type, default,
+allowed range and meaning (``docs/configuration.md`` is generated from them: ``shipsim config --reference``).
+Units are in the key names (``_deg``, ``_kn``, ``_db``, ``_hz``, ``_m``, ``_s``). Validation stops at the first
+problem with one line naming the key path and the value, e.g. ``radar.prf_hz: must be > 0, got -5``.
+
+The validated :class:`Scenario` is immutable; :meth:`Scenario.override` returns a re-validated copy with some keys
+changed (``{"sea.heading_deg": 90, "seed": 3}``), which is how studies and sweeps derive their runs.
+Only the builders (:mod:`shipsim.pipeline.build`) read a scenario; physics functions take plain parameters.
 """
 
 from __future__ import annotations
 
 import copy
 import math
+import re
 from pathlib import Path
+from typing import Any, Optional
 
-from .errors import ConfigError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic_core import PydanticCustomError
 
-# leaf spec: (types, default, check) with check one of None, ('>', x), ('>=', x), ('range', lo, hi), ('in', [...])
+from .errors import ConfigError, short_repr
+from .choices import (DOFS, RANGE_BIN_MODES, RETRACE_MODES, SPECTRUM_KINDS, SPREADING_KINDS, STFT_WINDOWS,
+                      PULSE_WINDOWS, LENGTH_MODES, SHIP_MODELS)
+
 _NUM = (int, float)
-REQUIRED = object()
+#: the largest seed (HDF5 and numpy both take it as a signed 64-bit attribute)
+MAX_SEED = 2**63 - 1
+#: most pulses of one run
+MAX_PULSES = 5_000_000
+#: a result name: a plain file name
+NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,127}$")
 
-SCHEMA = {
-    "name": (str, "scenario", None),
-    "description": (str, "", None),
-    "seed": (int, 0, (">=", 0)),
-    "duration_s": (_NUM, 10.0, (">", 0)),
-    "backend": (str, "free_space", ("in", ["free_space", "image_method", "sionna"])),
-    "sea": {
-        "sea_state": ((int, type(None)), 4, ("range", 0, 9)),
-        "hs_m": (_NUM + (type(None),), None, (">=", 0)),
-        "spectrum": (str, "ittc", ("in", ["ittc", "bretschneider", "jonswap"])),
-        "tp_s": (_NUM + (type(None),), None, (">", 0)),
-        "gamma": (_NUM, 3.3, ("range", 1, 10)),
-        "heading_deg": (_NUM, 45.0, ("range", -360, 360)),
-        "spreading": (str, "none", ("in", ["none", "cos2s", "cos2"])),
-        "spreading_s": (_NUM, 10.0, (">", 0)),
-        "num_directions": (int, 15, ("range", 1, 181)),
-        "reflect": (bool, False, None),
-        "permittivity": (_NUM + (type(None),), None, (">", 1)),
-        "conductivity_s_m": (_NUM + (type(None),), None, (">=", 0)),
-        "temperature_c": (_NUM, 20.0, ("range", -2, 40)),
-        "salinity_psu": (_NUM, 35.0, ("range", 0, 40)),
-    },
-    "ship": {
-        "model": (str, "lcu1610", ("in", ["lcu1610"])),
-        "speed_kn": (_NUM, 5.0, ("range", 0, 60)),
-        "length_m": (_NUM + (type(None),), None, (">", 0)),
-        "beam_m": (_NUM + (type(None),), None, (">", 0)),
-        "draught_m": (_NUM + (type(None),), None, (">", 0)),
-        "block_coefficient": (_NUM + (type(None),), None, ("range", 0.2, 1.0)),
-        "gm_m": (_NUM + (type(None),), None, (">", 0)),
-        "roll_period_s": (_NUM + (type(None),), None, (">", 0)),
-        "roll_damping": (_NUM + (type(None),), None, ("range", 1e-4, 1.99)),
-        "rao_table": ((str, type(None)), None, None),
-        "scatterers": (str, "lcu1610", None),
-        "num_points": (int, 100, ("range", 1, 100000)),
-        "hull_mesh": ((str, type(None)), None, None),
-    },
-    "motion": {
-        "dofs": (list, ["heave", "roll", "pitch", "yaw"], None),
-        "num_frequencies": (int, 200, ("range", 1, 20000)),
-    },
-    "geometry": {
-        "range_m": (_NUM, 5000.0, (">", 0)),
-        "aspect_deg": (_NUM, 45.0, ("range", -360, 360)),
-    },
-    "radar": {
-        "height_m": (_NUM, 20.0, (">=", 0)),
-        "carrier_hz": (_NUM, 3.0e9, (">", 0)),
-        "bandwidth_hz": (_NUM, 100.0e6, (">", 0)),
-        "prf_hz": (_NUM, 500.0, (">", 0)),
-        "pulse_width_s": (_NUM, 10.0e-6, (">", 0)),
-        "sampling_rate_hz": (_NUM, 120.0e6, (">", 0)),
-        "pulse_edge_fraction": (_NUM, 0.05, ("range", 0, 0.5)),
-        "range_window_m": (_NUM + (type(None),), None, (">", 0)),
-        "window": (str, "hann", ("in", ["rect", "hann", "hamming", "blackman", "taylor", "blackmanharris"])),
-        "sidelobe_floor_db": (_NUM, -70.0, ("range", -140, -20)),
-        "peak_power_w": (_NUM, 1000.0, (">", 0)),
-        "antenna_gain_db": (_NUM, 30.0, ("range", -30, 80)),
-        "losses_db": (_NUM, 3.0, ("range", 0, 100)),
-        "noise_figure_db": (_NUM, 3.0, ("range", 0, 40)),
-        "temperature_k": (_NUM, 290.0, (">", 0)),
-        "noise": (bool, True, None),
-    },
-    "processing": {
-        "motion_compensation": (bool, True, None),
-        "spectrogram_window": (str, "hann", ("in", ["hann", "hamming", "blackman", "boxcar", "gaussian"])),
-        "spectrogram_length": (int, 128, ("range", 4, 65536)),
-        "spectrogram_hop": (int, 8, ("range", 1, 65536)),
-        "spectrogram_nfft": ((int, type(None)), 256, ("range", 4, 1 << 20)),
-        "range_bins": ((str, int), "sum", None),
-        "cpi_pulses": (int, 256, ("range", 2, 1 << 20)),
-    },
-    "outputs": {
-        "raw_iq": (bool, False, None),
-        "figures": (bool, True, None),
-        "range_doppler": (bool, True, None),
-    },
-    "sionna": {
-        "retrace": (str, "adaptive", ("in", ["every", "fixed", "adaptive"])),
-        "retrace_every": (int, 10, ("range", 1, 100000)),
-        "retrace_angle_deg": (_NUM, 1.0, (">", 0)),
-        "retrace_translation_m": (_NUM, 2.0, (">", 0)),
-        "retrace_max_pulses": (int, 100, ("range", 1, 1000000)),
-        "retrace_box_margin_m": (_NUM, 0.5, (">=", 0)),
-        "length_mode": (str, "float64", ("in", ["float64", "float32"])),
-        "samples_per_sp": (int, 256, ("range", 1, 10000000)),
-    },
-    "cases": (list, None, None),
-}
-
-CASE_KEYS = {"name": str, "dofs": list}
+_UNITS = {"_deg": "deg", "_kn": "kn", "_db": "dB", "_hz": "Hz", "_m": "m", "_s": "s", "_w": "W", "_k": "K",
+          "_c": "degC", "_psu": "psu", "_s_m": "S/m", "_m2": "m^2"}
 
 
-def _check(path, value, spec):
-    types, _default, chk = spec
-    tt = types if isinstance(types, tuple) else (types,)
-    if isinstance(value, bool) and bool not in tt:
-        raise ConfigError(f"{path}: must be {_tname(tt)}, got {value!r}")
-    if not isinstance(value, tt):
-        if float in tt and isinstance(value, str):
-            try:  # YAML reads 3e9 as a string
+def unit_of(key):
+    """Unit of a config key from its suffix ('' when dimensionless)."""
+    for suf in sorted(_UNITS, key=len, reverse=True):
+        if key.endswith(suf):
+            return _UNITS[suf]
+    return ""
+
+
+def _spec(default, doc, kind="num", *, gt=None, ge=None, rng=None, choices=None, nullable=False, item=None):
+    """A field: ``kind`` one of num, int, bool, str, list, choice, intstr; checks ``gt``, ``ge``, ``rng`` (lo, hi),
+    ``choices`` (a tuple, or the name of a registry resolved when checked)."""
+    spec = {"kind": kind, "gt": gt, "ge": ge, "rng": rng, "choices": choices, "nullable": nullable, "item": item}
+    return Field(copy.deepcopy(default), description=doc, json_schema_extra={"shipsim": spec})
+
+
+def _tname(kind, nullable):
+    names = {"num": "an integer or a number", "int": "an integer", "bool": "true/false", "str": "a string",
+             "list": "a list", "choice": "a string", "intstr": "a string or an integer"}
+    return names[kind] + (" or null" if nullable else "")
+
+
+def _fail(msg):
+    raise PydanticCustomError("shipsim", "{msg}", {"msg": msg})
+
+
+def _choices(spec):
+    ch = spec["choices"]
+    if ch == "backends":
+        from .backends import registry
+
+        return list(registry.names())
+    return list(ch)
+
+
+def check_value(value, spec):
+    """Validate one leaf value against its spec; returns the typed value or raises a PydanticCustomError whose
+    message is the text after the key path (``must be > 0, got -5``)."""
+    kind, nullable = spec["kind"], spec["nullable"]
+    if value is None:
+        if nullable:
+            return None
+        _fail(f"must be {_tname(kind, False)}, got None")
+    if kind == "bool":
+        if not isinstance(value, bool):
+            _fail(f"must be true/false, got {short_repr(value)}")
+        return value
+    if isinstance(value, bool) and kind != "str":
+        _fail(f"must be {_tname(kind, nullable)}, got {short_repr(value)}")
+    if kind == "num":
+        if isinstance(value, str):
+            try:  # YAML 1.1 reads 3e9 (no dot) as a string
                 value = float(value)
             except ValueError:
-                raise ConfigError(f"{path}: must be {_tname(tt)}, got {value!r}") from None
-        else:
-            raise ConfigError(f"{path}: must be {_tname(tt)}, got {value!r}")
-    if value is None or chk is None:
+                _fail(f"must be {_tname(kind, nullable)}, got {short_repr(value)}")
+        if not isinstance(value, _NUM):
+            _fail(f"must be {_tname(kind, nullable)}, got {short_repr(value)}")
+        if not math.isfinite(value):
+            _fail(f"must be finite, got {short_repr(value)}")
+    elif kind == "int":
+        if not isinstance(value, int):
+            _fail(f"must be {_tname(kind, nullable)}, got {short_repr(value)}")
+    elif kind in ("str", "choice"):
+        if not isinstance(value, str):
+            _fail(f"must be {_tname(kind, nullable)}, got {short_repr(value)}")
+    elif kind == "intstr":
+        if not isinstance(value, (int, str)):
+            _fail(f"must be {_tname(kind, nullable)}, got {short_repr(value)}")
+    elif kind == "list":
+        if not isinstance(value, list):
+            _fail(f"must be a list, got {short_repr(value)}")
+        if spec["item"] == "dof":
+            for j, d in enumerate(value):
+                if d not in DOFS:
+                    raise PydanticCustomError("shipsim_item", "{msg}",
+                                              {"msg": f"must be one of {list(DOFS)}, got {short_repr(d)}",
+                                               "index": j})
+        return list(value)
+    if kind == "choice":
+        ch = _choices(spec)
+        if value not in ch:
+            _fail(f"must be one of {ch}, got {short_repr(value)}")
         return value
-    if isinstance(value, (int, float)) and not isinstance(value, bool) and not math.isfinite(value):
-        raise ConfigError(f"{path}: must be finite, got {value!r}")
-    kind = chk[0]
-    if kind == ">" and not value > chk[1]:
-        raise ConfigError(f"{path}: must be > {chk[1]}, got {value!r}")
-    if kind == ">=" and not value >= chk[1]:
-        raise ConfigError(f"{path}: must be >= {chk[1]}, got {value!r}")
-    if kind == "range" and not (chk[1] <= value <= chk[2]):
-        raise ConfigError(f"{path}: must be in [{chk[1]}, {chk[2]}], got {value!r}")
-    if kind == "in" and value not in chk[1]:
-        raise ConfigError(f"{path}: must be one of {chk[1]}, got {value!r}")
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        if spec["gt"] is not None and not value > spec["gt"]:
+            _fail(f"must be > {spec['gt']}, got {short_repr(value)}")
+        if spec["ge"] is not None and not value >= spec["ge"]:
+            _fail(f"must be >= {spec['ge']}, got {short_repr(value)}")
+        if spec["rng"] is not None and not (spec["rng"][0] <= value <= spec["rng"][1]):
+            _fail(f"must be in [{spec['rng'][0]}, {spec['rng'][1]}], got {short_repr(value)}")
+    if kind == "num":
+        return float(value) if not isinstance(value, int) else value
     return value
 
 
-def _tname(tt):
-    names = {int: "an integer", float: "a number", str: "a string", bool: "true/false", list: "a list",
-             type(None): "null"}
-    return " or ".join(dict.fromkeys(names.get(t, t.__name__) for t in tt))
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=False)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _leaf(cls, value, info):
+        extra = cls.model_fields[info.field_name].json_schema_extra or {}
+        spec = extra.get("shipsim")
+        return check_value(value, spec) if spec else value
 
 
-def _merge(path, user, schema):
-    if not isinstance(user, dict):
-        raise ConfigError(f"{path or 'scenario'}: must be a mapping, got {user!r}")
+class Sea(_Section):
+    """The seaway: wave spectrum, heading, spreading, and the sea surface as a reflector."""
+
+    sea_state: Optional[int] = _spec(4, "WMO sea state; sets Hs (and Tp for two-parameter spectra) from the "
+                                        "sea-state table unless hs_m is given", "int", rng=(0, 9), nullable=True)
+    hs_m: Optional[float] = _spec(None, "significant wave height (instead of sea_state)", ge=0, nullable=True)
+    spectrum: str = _spec("ittc", "wave spectrum: ittc (modified Pierson-Moskowitz, Hs only, paper eq. 1), "
+                                  "bretschneider or jonswap (Hs and Tp)", "choice", choices=SPECTRUM_KINDS)
+    tp_s: Optional[float] = _spec(None, "peak period of a two-parameter spectrum (default: the sea-state table)",
+                                  gt=0, nullable=True)
+    gamma: float = _spec(3.3, "JONSWAP peak enhancement factor", rng=(1, 10))
+    heading_deg: float = _spec(45.0, "encounter angle chi of the waves: 0 head seas, 90 beam seas from "
+                                     "starboard, 180 following seas (docs/conventions.md)", rng=(-360, 360))
+    spreading: str = _spec("none", "directional spreading: none (long-crested), cos2s or cos2", "choice",
+                           choices=SPREADING_KINDS)
+    spreading_s: float = _spec(10.0, "cos-2s spreading exponent s", gt=0)
+    num_directions: int = _spec(15, "direction bins of a spread sea", "int", rng=(1, 181))
+    reflect: bool = _spec(False, "the sea surface reflects (multipath) in the image_method and sionna backends",
+                          "bool")
+    permittivity: Optional[float] = _spec(None, "real relative permittivity of the sea (default: ITU-R P.527 sea "
+                                                "water from temperature_c and salinity_psu)", gt=1, nullable=True)
+    conductivity_s_m: Optional[float] = _spec(None, "conductivity of the sea, with permittivity", ge=0,
+                                              nullable=True)
+    temperature_c: float = _spec(20.0, "sea-water temperature for ITU-R P.527", rng=(-2, 40))
+    salinity_psu: float = _spec(35.0, "sea-water salinity for ITU-R P.527", rng=(0, 40))
+
+    @model_validator(mode="before")
+    @classmethod
+    def _height(cls, data):
+        if isinstance(data, dict) and data.get("hs_m") is not None:
+            if data.get("sea_state") is not None:
+                _fail("give sea.sea_state or sea.hs_m, not both")
+            data = {**data, "sea_state": None}
+        return data
+
+
+class Ship(_Section):
+    """The ship: particulars (overrides of the LCU 1610), RAOs, scatterers and hull mesh."""
+
+    model: str = _spec("lcu1610", "base ship whose particulars the keys below override", "choice",
+                       choices=SHIP_MODELS)
+    speed_kn: float = _spec(5.0, "ship speed through the water", rng=(0, 60))
+    length_m: Optional[float] = _spec(None, "length between perpendiculars", gt=0, nullable=True)
+    beam_m: Optional[float] = _spec(None, "beam", gt=0, nullable=True)
+    draught_m: Optional[float] = _spec(None, "draught", gt=0, nullable=True)
+    block_coefficient: Optional[float] = _spec(None, "block coefficient C_B", rng=(0.2, 1.0), nullable=True)
+    gm_m: Optional[float] = _spec(None, "transverse metacentric height GM", gt=0, nullable=True)
+    roll_period_s: Optional[float] = _spec(None, "natural roll period (default: from GM and a 0.40 B roll radius)",
+                                           gt=0, nullable=True)
+    roll_damping: Optional[float] = _spec(None, "roll damping ratio zeta", rng=(1e-4, 1.99), nullable=True)
+    rao_table: Optional[str] = _spec(None, "RAO table CSV (docs/models.md) instead of the closed-form RAOs; "
+                                           "relative to the scenario file", "str", nullable=True)
+    scatterers: str = _spec("lcu1610", "scatterer set: lcu1610 (built-in 100 points), or a YAML/CSV point file "
+                                       "or a PLY/OBJ mesh to sample (relative to the scenario file)", "str")
+    num_points: int = _spec(100, "points sampled from a mesh given as ship.scatterers", "int", rng=(1, 100000))
+    hull_mesh: Optional[str] = _spec(None, "hull mesh (PLY) of the ray-traced target (default: the scene's hull)",
+                                     "str", nullable=True)
+
+
+class Motion(_Section):
+    """The motion synthesis."""
+
+    dofs: list = _spec(["heave", "roll", "pitch", "yaw"], "degrees of freedom of the default case", "list",
+                       item="dof")
+    num_frequencies: int = _spec(200, "wave components per direction", "int", rng=(1, 20000))
+
+
+class Geometry(_Section):
+    """Where the ship is and where it goes, seen from the radar (docs/conventions.md has a picture)."""
+
+    range_m: float = _spec(5000.0, "ground range from the radar to the ship's reference point at t = 0, along "
+                                   "earth +x (the line of sight)", gt=0)
+    course_deg: float = _spec(45.0, "ship course counter-clockwise from the line of sight radar -> ship: 0 "
+                                    "sails straight away from the radar (stern-on), 180 straight towards it "
+                                    "(bow-on); the radar aspect angle (0 = bow-on) is 180 - course_deg",
+                              rng=(-360, 360))
+    aspect_deg: Optional[float] = _spec(None, "deprecated name of course_deg (same value and meaning)",
+                                        rng=(-360, 360), nullable=True)
+
+
+class Radar(_Section):
+    """The radar: position, waveform, link budget."""
+
+    height_m: float = _spec(20.0, "antenna height above the mean sea surface", ge=0)
+    carrier_hz: float = _spec(3.0e9, "carrier frequency", gt=0)
+    bandwidth_hz: float = _spec(100.0e6, "LFM sweep bandwidth", gt=0)
+    prf_hz: float = _spec(500.0, "pulse repetition frequency", gt=0)
+    pulse_width_s: float = _spec(10.0e-6, "pulse length", gt=0)
+    sampling_rate_hz: float = _spec(120.0e6, "complex baseband sampling rate (>= bandwidth_hz)", gt=0)
+    pulse_edge_fraction: float = _spec(0.05, "raised-cosine edge of the pulse envelope (fraction of the pulse)",
+                                       rng=(0, 0.5))
+    range_window_m: Optional[float] = _spec(None, "receive-window length (default: the ship's extent plus "
+                                                  "margins around its track)", gt=0, nullable=True)
+    window: str = _spec("hann", "range-compression taper", "choice", choices=PULSE_WINDOWS)
+    sidelobe_floor_db: float = _spec(-70.0, "compressed-response table truncation", rng=(-140, -20))
+    peak_power_w: float = _spec(1000.0, "transmitted peak power", gt=0)
+    antenna_gain_db: float = _spec(30.0, "antenna gain (transmit = receive)", rng=(-30, 80))
+    losses_db: float = _spec(3.0, "system losses", rng=(0, 100))
+    noise_figure_db: float = _spec(3.0, "receiver noise figure", rng=(0, 40))
+    temperature_k: float = _spec(290.0, "reference noise temperature", gt=0)
+    noise: bool = _spec(True, "add thermal noise", "bool")
+
+
+class Processing(_Section):
+    """Slow-time processing: motion compensation, spectrogram, range-Doppler."""
+
+    motion_compensation: bool = _spec(True, "remove the bulk phase history of the ship's mean track", "bool")
+    spectrogram_window: str = _spec("hann", "STFT window", "choice", choices=STFT_WINDOWS)
+    spectrogram_length: int = _spec(128, "STFT window length [pulses]", "int", rng=(4, 65536))
+    spectrogram_hop: int = _spec(8, "STFT hop [pulses]", "int", rng=(1, 65536))
+    spectrogram_nfft: Optional[int] = _spec(256, "FFT length of the STFT (>= spectrogram_length)", "int",
+                                            rng=(4, 1 << 20), nullable=True)
+    range_bins: Any = _spec("sum", "slow-time signal: sum (coherent sum over bins), incoherent (sum of per-bin "
+                                   "spectrograms) or a bin index", "intstr")
+    cpi_pulses: int = _spec(256, "pulses of the range-Doppler map's coherent interval", "int", rng=(2, 1 << 20))
+
+
+class Outputs(_Section):
+    """What a run writes."""
+
+    raw_iq: bool = _spec(False, "synthesise and keep raw fast-time IQ (FFT matched filter)", "bool")
+    figures: bool = _spec(True, "write PNG figures", "bool")
+    range_doppler: bool = _spec(True, "compute the range-Doppler map", "bool")
+
+
+class Sionna(_Section):
+    """Options of the Sionna RT backend."""
+
+    retrace: str = _spec("adaptive", "when to trace: every pulse, fixed interval, or adaptive", "choice",
+                         choices=RETRACE_MODES)
+    retrace_every: int = _spec(10, "pulses between traces (retrace: fixed)", "int", rng=(1, 100000))
+    retrace_angle_deg: float = _spec(1.0, "adaptive: trace again after the pose turned this much", gt=0)
+    retrace_translation_m: float = _spec(2.0, "adaptive: trace again after the pose moved this much", gt=0)
+    retrace_max_pulses: int = _spec(100, "adaptive: longest interval between traces", "int", rng=(1, 1000000))
+    retrace_box_margin_m: float = _spec(0.5, "adaptive: widening of the target box for the visibility classes",
+                                        ge=0)
+    length_mode: str = _spec("float64", "path lengths: float64 from the traced virtual sources, or Sionna's own "
+                                        "float32 delays", "choice", choices=LENGTH_MODES)
+    samples_per_sp: int = _spec(256, "rays per scattering point", "int", rng=(1, 10000000))
+
+
+class Case(BaseModel):
+    """One case: a name and the DOFs it enables (same sea and seed as the other cases)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    name: str = Field(description="case name (figures, result coordinate)")
+    dofs: Optional[list] = Field(None, description="enabled DOFs (default: motion.dofs)")
+
+    @field_validator("name", mode="before")
+    @classmethod
+    def _name(cls, v):
+        if not isinstance(v, str) or not v:
+            _fail(f"must be a non-empty string, got {short_repr(v)}")
+        return v
+
+    @field_validator("dofs", mode="before")
+    @classmethod
+    def _dofs(cls, v):
+        if v is None:
+            return None
+        return check_value(v, {"kind": "list", "item": "dof", "nullable": True})
+
+
+SECTIONS = {"sea": Sea, "ship": Ship, "motion": Motion, "geometry": Geometry, "radar": Radar,
+            "processing": Processing, "outputs": Outputs, "sionna": Sionna}
+
+
+class Scenario(_Section):
+    """A whole scenario. Sections as attributes (``cfg.radar.prf_hz``); :attr:`cases` always filled in."""
+
+    name: Optional[str] = _spec(None, "result name, a plain file name (letters, digits, . _ -; at most 128 "
+                                      "characters); default: the scenario file's name", "str", nullable=True)
+    description: str = _spec("", "free text stored with the result", "str")
+    seed: int = _spec(0, "seed of every random stream of the run", "int", rng=(0, MAX_SEED))
+    duration_s: float = _spec(10.0, "record length (pulses = duration_s * prf_hz)", gt=0)
+    backend: str = _spec("free_space", "propagation backend (shipsim.backends.registry)", "choice",
+                         choices="backends")
+    scene: Optional[str] = _spec(None, "Mitsuba XML scene of the sionna backend (default: the packaged "
+                                       "landing-craft scene); relative to the scenario file", "str", nullable=True)
+    sea: Sea = Field(default_factory=Sea, description=Sea.__doc__)
+    ship: Ship = Field(default_factory=Ship, description=Ship.__doc__)
+    motion: Motion = Field(default_factory=Motion, description=Motion.__doc__)
+    geometry: Geometry = Field(default_factory=Geometry, description=Geometry.__doc__)
+    radar: Radar = Field(default_factory=Radar, description=Radar.__doc__)
+    processing: Processing = Field(default_factory=Processing, description=Processing.__doc__)
+    outputs: Outputs = Field(default_factory=Outputs, description=Outputs.__doc__)
+    sionna: Sionna = Field(default_factory=Sionna, description=Sionna.__doc__)
+    cases: Optional[list[Case]] = Field(None, description="cases of the run (default: one case 'all' with "
+                                                          "motion.dofs)")
+
+    @field_validator(*SECTIONS, mode="before")
+    @classmethod
+    def _section(cls, v, info):
+        if v is None:
+            return {}
+        if not isinstance(v, (dict, BaseModel)):
+            _fail(f"must be a mapping, got {short_repr(v)}")
+        return v
+
+    @field_validator("cases", mode="before")
+    @classmethod
+    def _cases(cls, v):
+        if v is None:
+            return None
+        if not isinstance(v, list):
+            _fail(f"must be a list of cases, got {short_repr(v)}")
+        for i, c in enumerate(v):
+            if not isinstance(c, (dict, Case)):
+                raise PydanticCustomError("shipsim_item", "{msg}", {"msg": "must be a mapping with name and dofs, "
+                                                                    f"got {short_repr(c)}", "index": i})
+        return v
+
+    @field_validator("name", mode="after")
+    @classmethod
+    def _name(cls, v):
+        if v is not None and not NAME_RE.match(v):
+            _fail(f"must be a plain file name (a letter or digit, then letters, digits, '.', '_' or '-'; at most "
+                  f"128 characters), got {short_repr(v)}")
+        return v
+
+    @model_validator(mode="after")
+    def _cross(self):
+        s, p, pr = self.sea, self.radar, self.processing
+        if s.spectrum == "ittc" and s.tp_s is not None:
+            _fail(f"sea.tp_s: the one-parameter ITTC spectrum takes Hs only, got tp_s = {s.tp_s!r}; use spectrum: "
+                  "bretschneider or jonswap to give a period")
+        if s.conductivity_s_m is not None and s.permittivity is None:
+            _fail(f"sea.conductivity_s_m: given ({s.conductivity_s_m!r}) without sea.permittivity; give both, or "
+                  "neither to use ITU-R P.527 sea water")
+        if s.spectrum != "ittc" and s.tp_s is None and (s.sea_state is None or s.hs_m is not None):
+            _fail(f"sea.tp_s: spectrum {s.spectrum!r} needs a peak period, got None")
+        rb = pr.range_bins
+        if isinstance(rb, str) and rb not in RANGE_BIN_MODES:
+            _fail(f"processing.range_bins: must be 'sum', 'incoherent' or a bin index, got {short_repr(rb)}")
+        if isinstance(rb, int) and rb < 0:
+            _fail(f"processing.range_bins: a bin index must be >= 0, got {rb}")
+        if pr.spectrogram_hop > pr.spectrogram_length:
+            _fail(f"processing.spectrogram_hop: must be <= spectrogram_length ({pr.spectrogram_length}), got "
+                  f"{pr.spectrogram_hop}")
+        if pr.spectrogram_nfft is not None and pr.spectrogram_nfft < pr.spectrogram_length:
+            _fail(f"processing.spectrogram_nfft: must be >= spectrogram_length, got {pr.spectrogram_nfft}")
+        if self.geometry.aspect_deg is not None and "course_deg" in self.geometry.model_fields_set:
+            _fail("geometry: give geometry.course_deg (aspect_deg is its deprecated name), not both")
+        names = set()
+        for i, c in enumerate(self.cases or []):
+            if c.name in names:
+                _fail(f"cases[{i}].name: duplicate case name {c.name!r}")
+            names.add(c.name)
+        if p.sampling_rate_hz < p.bandwidth_hz:
+            _fail(f"radar.sampling_rate_hz: must be >= radar.bandwidth_hz ({p.bandwidth_hz:g}), got "
+                  f"{p.sampling_rate_hz:g}")
+        if p.carrier_hz <= p.bandwidth_hz / 2:
+            _fail(f"radar.carrier_hz: must be above half the LFM bandwidth ({p.bandwidth_hz / 2:g} Hz) so the "
+                  f"sweep stays at positive frequencies, got {p.carrier_hz:g}")
+        npul = self.duration_s * p.prf_hz
+        if not math.isfinite(npul) or npul > MAX_PULSES + 0.5:
+            shown = f"{npul:.3g}" if not math.isfinite(npul) or npul > 1e15 else f"{int(round(npul))}"
+            _fail(f"duration_s: gives {shown} pulses, above the limit {MAX_PULSES} (duration_s * prf_hz)")
+        if int(round(npul)) < 1:
+            _fail(f"duration_s: gives {int(round(npul))} pulses at radar.prf_hz = {p.prf_hz:g}; need >= 1")
+        return self
+
+    # -- derived values -------------------------------------------------------------------------------------
+    @property
+    def num_pulses(self):
+        """Pulses of the run: round(duration_s * prf_hz)."""
+        return int(round(self.duration_s * self.radar.prf_hz))
+
+    @property
+    def course_deg(self):
+        """The ship course [deg] (geometry.course_deg, or its deprecated name aspect_deg)."""
+        g = self.geometry
+        return g.aspect_deg if g.aspect_deg is not None else g.course_deg
+
+    @property
+    def run_cases(self):
+        """The cases with their DOFs filled in: list of (name, tuple of DOFs in DOFS order)."""
+        cs = self.cases or [Case(name="all", dofs=list(self.motion.dofs))]
+        return [(c.name, tuple(d for d in DOFS if d in (c.dofs if c.dofs is not None else self.motion.dofs)))
+                for c in cs]
+
+    def to_dict(self):
+        """Plain nested dict of every key (defaults filled in; cases resolved)."""
+        d = self.model_dump(mode="python")
+        d["cases"] = [{"name": n, "dofs": list(ds)} for n, ds in self.run_cases]
+        d["geometry"]["course_deg"], d["geometry"]["aspect_deg"] = self.course_deg, None
+        return d
+
+    def override(self, changes=None, **kw):
+        """A re-validated copy with keys changed: ``changes`` maps dotted paths (``"sea.heading_deg"``) or
+        section names (a mapping merged into that section) to values. Raises :class:`ConfigError`."""
+        d = self.model_dump(mode="python", exclude_unset=False)
+        d = _drop_unset_defaults(self, d)
+        items = dict(changes or {})
+        items.update(kw)
+        for path, value in items.items():
+            keys = path.split(".")
+            tgt = d
+            for k in keys[:-1]:
+                if not isinstance(tgt.get(k), dict):
+                    tgt[k] = {}
+                tgt = tgt[k]
+            if isinstance(value, dict) and isinstance(tgt.get(keys[-1]), dict):
+                tgt[keys[-1]] = {**tgt[keys[-1]], **value}
+            else:
+                tgt[keys[-1]] = value
+        return validate(d, source=self.source)
+
+    @property
+    def source(self):
+        """The scenario file this came from (or None)."""
+        return getattr(self, "_source", None)
+
+
+def _drop_unset_defaults(model, d):
+    """Keep only what the user set (so cross-field rules such as 'sea_state or hs_m' see the user's choice)."""
     out = {}
-    for k in user:
-        if k not in schema:
-            where = f"{path}.{k}" if path else k
-            raise ConfigError(f"{where}: unknown key (known: {', '.join(sorted(schema))})")
-    for k, spec in schema.items():
-        where = f"{path}.{k}" if path else k
-        if isinstance(spec, dict):
-            out[k] = _merge(where, user.get(k, {}) if user.get(k) is not None else {}, spec)
+    for k in model.model_fields_set:
+        v = getattr(model, k)
+        if isinstance(v, _Section):
+            out[k] = _drop_unset_defaults(v, d[k])
         else:
-            out[k] = _check(where, user[k], spec) if k in user else copy.deepcopy(spec[1])
+            out[k] = d[k]
     return out
 
 
-def resolve(user):
-    """Validate a user config mapping and fill in every default. Raises :class:`ConfigError` (one line)."""
-    cfg = _merge("", user if user is not None else {}, SCHEMA)
-    from .motion.rao import DOFS
+def _loc_path(loc):
+    s = ""
+    for part in loc:
+        if isinstance(part, int):
+            s += f"[{part}]"
+        else:
+            s += f".{part}" if s else str(part)
+    return s
 
-    for i, d in enumerate(cfg["motion"]["dofs"]):
-        if d not in DOFS:
-            raise ConfigError(f"motion.dofs[{i}]: must be one of {list(DOFS)}, got {d!r}")
-    if cfg["sea"]["hs_m"] is not None and user.get("sea", {}).get("sea_state") is not None:
-        raise ConfigError("sea: give sea.sea_state or sea.hs_m, not both")
-    if cfg["sea"]["hs_m"] is not None:
-        cfg["sea"]["sea_state"] = None
-    if cfg["sea"]["spectrum"] == "ittc" and cfg["sea"]["tp_s"] is not None:
-        raise ConfigError(f"sea.tp_s: the one-parameter ITTC spectrum takes Hs only, got tp_s = "
-                          f"{cfg['sea']['tp_s']!r}; use spectrum: bretschneider or jonswap to give a period")
-    if cfg["sea"]["conductivity_s_m"] is not None and cfg["sea"]["permittivity"] is None:
-        raise ConfigError(f"sea.conductivity_s_m: given ({cfg['sea']['conductivity_s_m']!r}) without "
-                          "sea.permittivity; give both, or neither to use ITU-R P.527 sea water")
-    if cfg["sea"]["spectrum"] != "ittc" and cfg["sea"]["tp_s"] is None and cfg["sea"]["sea_state"] is None:
-        raise ConfigError(f"sea.tp_s: spectrum {cfg['sea']['spectrum']!r} needs a peak period, got None")
-    rb = cfg["processing"]["range_bins"]
-    if isinstance(rb, str) and rb not in ("sum", "incoherent"):
-        raise ConfigError(f"processing.range_bins: must be 'sum', 'incoherent' or a bin index, got {rb!r}")
-    if cfg["processing"]["spectrogram_hop"] > cfg["processing"]["spectrogram_length"]:
-        raise ConfigError(f"processing.spectrogram_hop: must be <= spectrogram_length "
-                          f"({cfg['processing']['spectrogram_length']}), got {cfg['processing']['spectrogram_hop']}")
-    nfft = cfg["processing"]["spectrogram_nfft"]
-    if nfft is not None and nfft < cfg["processing"]["spectrogram_length"]:
-        raise ConfigError(f"processing.spectrogram_nfft: must be >= spectrogram_length, got {nfft}")
-    if cfg["cases"] is None:
-        cfg["cases"] = [{"name": "all", "dofs": list(cfg["motion"]["dofs"])}]
-    names = set()
-    for i, c in enumerate(cfg["cases"]):
-        if not isinstance(c, dict):
-            raise ConfigError(f"cases[{i}]: must be a mapping with name and dofs, got {c!r}")
-        for k in c:
-            if k not in CASE_KEYS:
-                raise ConfigError(f"cases[{i}].{k}: unknown key (known: dofs, name)")
-        if not isinstance(c.get("name"), str) or not c["name"]:
-            raise ConfigError(f"cases[{i}].name: must be a non-empty string, got {c.get('name')!r}")
-        if c["name"] in names:
-            raise ConfigError(f"cases[{i}].name: duplicate case name {c['name']!r}")
-        names.add(c["name"])
-        dofs = c.get("dofs", cfg["motion"]["dofs"])
-        if not isinstance(dofs, list):
-            raise ConfigError(f"cases[{i}].dofs: must be a list, got {dofs!r}")
-        for j, d in enumerate(dofs):
-            if d not in DOFS:
-                raise ConfigError(f"cases[{i}].dofs[{j}]: must be one of {list(DOFS)}, got {d!r}")
-        c["dofs"] = list(dofs)
-    p = cfg["radar"]
-    if p["sampling_rate_hz"] < p["bandwidth_hz"]:
-        raise ConfigError(f"radar.sampling_rate_hz: must be >= radar.bandwidth_hz ({p['bandwidth_hz']:g}), "
-                          f"got {p['sampling_rate_hz']:g}")
-    npulses = int(round(cfg["duration_s"] * p["prf_hz"]))
-    if npulses < 1:
-        raise ConfigError(f"duration_s: gives {npulses} pulses at radar.prf_hz = {p['prf_hz']:g}; need >= 1")
-    if npulses > 5_000_000:
-        raise ConfigError(f"duration_s: gives {npulses} pulses, above the limit 5000000 (duration_s * prf_hz)")
+
+def _known(loc):
+    model = Scenario
+    for part in loc[:-1]:
+        if isinstance(part, int):
+            continue
+        if part == "cases":
+            model = Case
+            continue
+        f = model.model_fields.get(part)
+        ann = getattr(f, "annotation", None)
+        if isinstance(ann, type) and issubclass(ann, BaseModel):
+            model = ann
+    return sorted(model.model_fields)
+
+
+def format_error(err: ValidationError):
+    """One line from a pydantic ValidationError: the first error, as ``key.path: message``."""
+    e = err.errors(include_url=False)[0]
+    loc = tuple(e["loc"])
+    typ = e["type"]
+    ctx = e.get("ctx") or {}
+    if typ == "shipsim_item":
+        loc = loc + (ctx["index"],)
+        msg = ctx["msg"]
+    elif typ == "shipsim":
+        msg = ctx["msg"]
+        if not loc:  # a cross-field rule: the message names its keys
+            return msg
+    elif typ == "extra_forbidden":
+        msg = f"unknown key (known: {', '.join(_known(loc))})"
+    elif typ in ("model_type", "model_attributes_type", "dict_type"):
+        msg = f"must be a mapping, got {short_repr(e.get('input'))}"
+    elif typ == "missing":
+        msg = "required key is missing"
+    else:
+        msg = f"{e['msg']}, got {short_repr(e.get('input'))}"
+    path = _loc_path(loc)
+    return f"{path}: {msg}" if path else msg
+
+
+def validate(user, source=None):
+    """Validate a user mapping (as read from YAML) into a :class:`Scenario`. Raises :class:`ConfigError`."""
+    if user is None:
+        user = {}
+    if not isinstance(user, dict):
+        raise ConfigError(f"scenario: must be a mapping, got {short_repr(user)}")
+    try:
+        cfg = Scenario.model_validate(user)
+    except ValidationError as e:
+        raise ConfigError(format_error(e)) from None
+    if source is not None:
+        object.__setattr__(cfg, "_source", str(source))
     return cfg
+
+
+#: compatibility name: validate a mapping and fill in every default
+resolve = validate
+
+
+def defaults():
+    """The default scenario as a plain nested dict."""
+    return Scenario().to_dict()
 
 
 def load(path):
-    """Read and validate a scenario YAML file. Relative file paths inside it resolve against its folder."""
-    import yaml
+    """Read and validate a scenario YAML file (:func:`shipsim.yamlio.read_yaml`: duplicate keys, alias bombs and
+    non-UTF-8 files refused). Relative file paths inside it resolve against its folder; a scenario without
+    ``name`` is named after the file."""
+    from .yamlio import read_yaml
 
     path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"{path}: scenario file not found")
-    try:
-        user = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as e:
-        msg = str(e).replace("\n", " ")
-        raise ConfigError(f"{path}: not valid YAML: {msg}") from None
+    user = read_yaml(path, what="scenario file")
     if user is None:
         user = {}
+    if not isinstance(user, dict):
+        raise ConfigError(f"{path}: scenario must be a mapping, got {short_repr(user)}")
+    base = path.resolve().parent
+    user = copy.deepcopy(user)
+    for sect, key in (("ship", "rao_table"), ("ship", "scatterers"), ("ship", "hull_mesh"), (None, "scene")):
+        holder = user if sect is None else user.get(sect)
+        if isinstance(holder, dict):
+            v = holder.get(key)
+            if isinstance(v, str) and v and v != "lcu1610" and not Path(v).is_absolute():
+                holder[key] = str((base / v).resolve())
+    if user.get("name") is None:
+        stem = re.sub(r"[^A-Za-z0-9._-]", "_", path.stem).lstrip("._-")[:128] or "scenario"
+        user["name"] = stem
     try:
-        cfg = resolve(user)
+        return validate(user, source=path)
     except ConfigError as e:
         raise ConfigError(f"{path}: {e}") from None
-    base = path.resolve().parent
-    for sect, key in (("ship", "rao_table"), ("ship", "scatterers"), ("ship", "hull_mesh")):
-        v = cfg[sect][key]
-        if v and v != "lcu1610" and not Path(v).is_absolute():
-            cfg[sect][key] = str((base / v).resolve())
-    cfg["_source"] = str(path)
-    return cfg
+
+
+def reference_markdown():
+    """``docs/configuration.md``: every key with its type, unit, default, allowed values and meaning."""
+    lines = ["# Configuration reference", "",
+             "Generated from the typed models in `shipsim/config.py` by `shipsim config --reference` (a test "
+             "checks that this file is up to date). Units are in the key names; SI inside the code.", "",
+             "| key | type | unit | default | allowed | meaning |", "|---|---|---|---|---|---|"]
+
+    def allowed(spec):
+        if spec["choices"] is not None:
+            return ", ".join(f"`{c}`" for c in _choices(spec))
+        parts = []
+        if spec["gt"] is not None:
+            parts.append(f"> {spec['gt']}")
+        if spec["ge"] is not None:
+            parts.append(f">= {spec['ge']}")
+        if spec["rng"] is not None:
+            parts.append(f"[{spec['rng'][0]}, {spec['rng'][1]}]")
+        if spec.get("item") == "dof":
+            parts.append("subset of " + ", ".join(DOFS))
+        return " ".join(parts) + (" or null" if spec["nullable"] else "")
+
+    def rows(model, prefix):
+        for k, f in model.model_fields.items():
+            spec = (f.json_schema_extra or {}).get("shipsim")
+            if spec is None:
+                continue
+            d = f.default
+            dtxt = "null" if d is None else (f"`{d}`" if not isinstance(d, bool) else str(d).lower())
+            lines.append(f"| `{prefix}{k}` | {_tname(spec['kind'], spec['nullable'])} | {unit_of(k)} | {dtxt} | "
+                         f"{allowed(spec)} | {f.description} |")
+
+    rows(Scenario, "")
+    for name, model in SECTIONS.items():
+        lines += ["", f"## `{name}`: {model.__doc__.strip()}", "",
+                  "| key | type | unit | default | allowed | meaning |", "|---|---|---|---|---|---|"]
+        rows(model, f"{name}.")
+    lines += ["", "## `cases`", "", "A list of `{name, dofs}` mappings: each case re-uses the run's sea, seed and "
+              "radar with only its DOFs enabled (names unique; DOFs from " + ", ".join(DOFS) + "). Default: one "
+              "case `all` with `motion.dofs`.", "", "## Cross-key rules", "",
+              "* `sea.sea_state` or `sea.hs_m`, not both; `sea.tp_s` only with a two-parameter spectrum, which "
+              "needs it unless the sea state gives one.",
+              "* `sea.conductivity_s_m` only with `sea.permittivity`.",
+              "* `radar.sampling_rate_hz >= radar.bandwidth_hz`; `radar.carrier_hz > radar.bandwidth_hz / 2`.",
+              "* `processing.spectrogram_hop <= spectrogram_length <= spectrogram_nfft`.",
+              f"* `duration_s * radar.prf_hz` gives 1 to {MAX_PULSES} pulses.",
+              "* What only the built run knows (the ship inside the radar's blind range, memory and work "
+              "estimates, files that cannot be read) is checked by `shipsim validate` too, before any pulse: "
+              "see docs/errors.md.", ""]
+    return "\n".join(lines)

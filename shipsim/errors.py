@@ -10,10 +10,23 @@ class ConfigError(ShipsimError, ValueError):
 
 
 def short_repr(value, n=80):
-    """``repr(value)`` on one line and at most ``n`` characters (cut with a trailing '...'), for error messages."""
+    """``repr(value)`` on one line and at most ``n`` characters (cut with a trailing '...'), for error messages.
+    Containers are shown through :mod:`reprlib` (bounded depth and length), so a huge or alias-expanded YAML value
+    is never expanded whole to build its message."""
     import re
+    import reprlib
 
-    r = re.sub(r"\s*\n\s*", " ", repr(value))
+    try:
+        if isinstance(value, (str, bytes, int, float, complex, bool, type(None))):
+            r = repr(value) if not isinstance(value, (str, bytes)) or len(value) <= 4 * n else repr(value[: 2 * n])
+        else:
+            rp = reprlib.Repr()
+            rp.maxlevel, rp.maxlist, rp.maxdict, rp.maxtuple, rp.maxset = 3, 6, 6, 6, 6
+            rp.maxstring = rp.maxother = rp.maxlong = n
+            r = rp.repr(value)
+    except Exception:  # noqa: BLE001 - a repr that fails still gives a message
+        r = f"<{type(value).__name__}>"
+    r = re.sub(r"\s*\n\s*", " ", r)
     return r if len(r) <= n else r[: max(0, n - 3)] + "..."
 
 

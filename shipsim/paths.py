@@ -26,7 +26,10 @@ class PathTable:
     RCS and reflection coefficients but **not** the propagation phase exp(-j 2 pi f_c tau) (as Sionna RT's
     ``Paths.a``); 0 marks a path that does not exist on that pulse. ``doppler`` [Hz] shape
     [num_pulses, num_paths] (analytic, NaN where unknown); ``scatterer`` [num_paths] index of the scattering
-    point; ``kind`` [num_paths] index into :data:`PATH_KINDS`.
+    point; ``kind`` [num_paths] index into :data:`PATH_KINDS`. Optional ``source_in`` / ``source_out`` [m]
+    broadcastable to [num_pulses, num_paths, 3]: the (virtual) sources of the path's incident and scattered legs
+    at its scattering point (the radar, or its mirror image in the sea for a leg with a sea bounce); None means
+    the radar (a direct path). They let the aspect-dependent RCS be applied once for every backend.
     """
 
     t: np.ndarray
@@ -36,6 +39,8 @@ class PathTable:
     scatterer: np.ndarray
     kind: np.ndarray
     info: dict = field(default_factory=dict)
+    source_in: np.ndarray | None = None
+    source_out: np.ndarray | None = None
 
     @property
     def delay(self):
@@ -53,5 +58,12 @@ class PathTable:
     def select(self, mask):
         """Keep the paths (columns) where ``mask`` [num_paths] is true."""
         m = np.asarray(mask, bool)
+
+        def cut(src):
+            if src is None:
+                return None
+            src = np.asarray(src)
+            return src[..., m, :] if src.ndim >= 2 and src.shape[-2] == m.size else src
+
         return PathTable(self.t, self.length[:, m], self.gain[:, m], self.doppler[:, m], self.scatterer[m],
-                         self.kind[m], dict(self.info))
+                         self.kind[m], dict(self.info), cut(self.source_in), cut(self.source_out))

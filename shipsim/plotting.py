@@ -1,4 +1,11 @@
-"""Figures (matplotlib, Agg backend): the paper's Figures 5/6 layout, RTI and range-Doppler, sea spectra, RAOs."""
+"""Figures (matplotlib, Agg backend), drawn from a result Dataset (:func:`shipsim.io.to_dataset`), so that
+``shipsim plot results/x.nc`` redraws them from a saved file.
+
+* :func:`spectrogram_figure` -- the paper's Figures 5/6 layout: pitch and roll series, then one micro-Doppler
+  spectrogram per case (every case), the analytic micro-Doppler of the three scatterers of largest spread overlaid;
+* :func:`radar_figure` -- range-time intensity and range-Doppler map of the first case;
+* :func:`sea_figure` -- wave and encounter spectra; RAO amplitude and phase.
+"""
 
 from __future__ import annotations
 
@@ -6,11 +13,12 @@ import math
 
 import numpy as np
 
+from .choices import DOFS
 from .io import atomic_write
-from .motion.rao import DOFS
 
 
-def _plt():
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (imported when first needed)."""
     import matplotlib
 
     matplotlib.use("Agg", force=True)
@@ -19,89 +27,112 @@ def _plt():
     return plt
 
 
-def _save(fig, path, overwrite):
-    plt = _plt()
+def save_figure(fig, path, overwrite=False):
+    """Save ``fig`` as PNG atomically (never over an existing file unless ``overwrite``) and close it."""
+    plt = pyplot()
     try:
         return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"), overwrite)
     finally:
         plt.close(fig)
 
 
-def _spec_panel(ax, case, t, title, overlay=True, dyn_db=40.0):
-    """Spectrogram in dB with the analytic micro-Doppler of the three scatterers of largest spread overlaid."""
-    sg = case.spectrogram
-    p = 10 * np.log10(np.maximum(sg.power, 1e-300))
+def _config(ds):
+    import json
+
+    return json.loads(ds.attrs["resolved_config_json"])
+
+
+def _spec_panel(ax, ds, k, title, dyn_db=40.0):
+    """Spectrogram of case ``k`` in dB relative to its own peak, the analytic micro-Doppler of the three
+    scatterers of largest spread overlaid (white)."""
+    p = 10 * np.log10(np.maximum(ds["spectrogram"].values[k].astype(float), 1e-300))
     vmax = p.max()
-    im = ax.pcolormesh(sg.t, sg.doppler, p, shading="auto", vmin=vmax - dyn_db, vmax=vmax, cmap="viridis")
-    if overlay and case.doppler.size:
-        spread = np.nan_to_num(np.nanstd(np.where(np.isfinite(case.doppler), case.doppler, np.nan), axis=0))
-        for j in np.argsort(spread)[-3:]:
-            ax.plot(t, case.doppler[:, j], "w-", lw=0.5, alpha=0.7)
+    f = ds["doppler"].values
+    tf = ds["frame"].values
+    im = ax.pcolormesh(tf, f, p - vmax, shading="auto", vmin=-dyn_db, vmax=0.0, cmap="viridis")
+    dop = ds["doppler_analytic"].values[k].astype(float)
+    t = ds["slow_time"].values
+    if dop.size and np.isfinite(dop).any():
+        with np.errstate(invalid="ignore"):
+            spread = np.nan_to_num(np.nanstd(dop, axis=0))
+        for n, j in enumerate(np.argsort(spread)[-3:]):
+            ax.plot(t, dop[:, j], "w-", lw=0.5, alpha=0.8,
+                    label="analytic micro-Doppler, 3 points of largest spread" if n == 0 else None)
+        ax.legend(loc="upper right", fontsize=7, framealpha=0.4)
+        lim = float(np.nanmax(np.abs(dop)))
+    else:
+        lim = float(f[-1])
+    lim = min(float(f[-1]), max(2.0 * lim, 10.0))
+    ax.set_ylim(-lim, lim)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("Doppler [Hz]")
-    lim = np.nanmax(np.abs(case.doppler)) if np.isfinite(case.doppler).any() else sg.doppler[-1]
-    lim = min(sg.doppler[-1], max(2.0 * lim, 10.0))
-    ax.set_ylim(-lim, lim)
     ax.set_title(title, fontsize=9)
     return im
 
 
-def paper_figure(result, path, overwrite=False):
-    """Figures 5/6 of the paper: (a) pitch and roll series, (b) pitch-induced, (c) roll-induced micro-Doppler.
-    Uses the cases named 'pitch' and 'roll' when present, else the first cases."""
-    plt = _plt()
-    byname = {c.name: c for c in result.cases}
-    main = byname.get("all", result.cases[0])
-    pc = byname.get("pitch")
-    rc = byname.get("roll")
-    panels = [c for c in (pc, rc) if c is not None] or result.cases[:2]
-    fig, axes = plt.subplots(1 + len(panels), 1, figsize=(7.5, 2.6 * (1 + len(panels))), constrained_layout=True)
+def spectrogram_figure(ds, path, overwrite=False):
+    """(a) pitch and roll of the first case that has them, then one spectrogram panel per case."""
+    plt = pyplot()
+    cfg = _config(ds)
+    names = [str(c) for c in ds["case"].values]
+    dofs = [str(d) for d in ds["case_dofs"].values] if "case_dofs" in ds.coords else [""] * len(names)
+    n = len(names)
+    fig, axes = plt.subplots(1 + n, 1, figsize=(7.5, 2.6 * (1 + n)), constrained_layout=True, squeeze=False)
+    axes = axes[:, 0]
+    t = ds["slow_time"].values
+    main = names.index("all") if "all" in names else 0
+    mot = ds["motion"].values[main]
     ax = axes[0]
-    ax.plot(result.t, np.degrees(main.motion[DOFS.index("pitch")]), label="pitch")
-    ax.plot(result.t, np.degrees(main.motion[DOFS.index("roll")]), label="roll")
+    for d in ("pitch", "roll"):
+        ax.plot(t, np.degrees(mot[DOFS.index(d)]), label=d)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("angle [deg]")
     ax.legend(loc="upper right", fontsize=8)
-    cfg = result.config
     sea = cfg["sea"]
-    ss = f"sea state {sea['sea_state']}" if sea["sea_state"] is not None else f"Hs {sea['hs_m']} m"
-    ax.set_title(f"(a) pitch and roll, {ss}, heading {sea['heading_deg']:g} deg, seed {cfg['seed']}", fontsize=9)
-    for k, (a, c) in enumerate(zip(axes[1:], panels)):
-        lab = "bc"[k] if k < 2 else str(k)
-        im = _spec_panel(a, c, result.t, f"({lab}) micro-Doppler, case '{c.name}' (DOFs {', '.join(c.dofs)}); "
-                               f"extent {c.metrics['extent_hz']:.1f} Hz")
-        fig.colorbar(im, ax=a, label="dB")
-    return _save(fig, path, overwrite)
+    ss = f"sea state {sea['sea_state']}" if sea.get("hs_m") is None else f"Hs {sea['hs_m']} m"
+    ax.set_title(f"(a) pitch and roll (case '{names[main]}'), {ss}, heading {sea['heading_deg']:g} deg, "
+                 f"seed {cfg['seed']}", fontsize=9)
+    ext = ds["micro_doppler_extent"].values
+    for k, a in enumerate(axes[1:]):
+        lab = chr(ord("b") + k)
+        im = _spec_panel(a, ds, k, f"({lab}) micro-Doppler, case '{names[k]}' (DOFs {dofs[k].replace(',', ', ')});"
+                                   f" analytic extent {ext[k]:.1f} Hz")
+        fig.colorbar(im, ax=a, label="dB re. the case's peak")
+    return save_figure(fig, path, overwrite)
 
 
-def radar_figure(result, path, overwrite=False):
+def radar_figure(ds, path, overwrite=False):
     """Range-time intensity and range-Doppler map of the first case."""
-    plt = _plt()
-    c = result.cases[0]
+    plt = pyplot()
+    name = str(ds["case"].values[0])
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), constrained_layout=True)
-    p = 10 * np.log10(np.abs(c.echo) ** 2 + 1e-300)
-    vmax = p.max()
-    im = axes[0].pcolormesh(result.ranges, result.t, p, shading="auto", vmin=vmax - 60, vmax=vmax)
+    e = ds["echo_re"].values[0].astype(float) ** 2 + ds["echo_im"].values[0].astype(float) ** 2
+    p = 10 * np.log10(e + 1e-300)
+    r = ds["range"].values
+    im = axes[0].pcolormesh(r, ds["slow_time"].values, p - p.max(), shading="auto", vmin=-60, vmax=0)
     axes[0].set_xlabel("range [m]")
     axes[0].set_ylabel("time [s]")
-    axes[0].set_title(f"range-time intensity, case '{c.name}'", fontsize=9)
-    fig.colorbar(im, ax=axes[0], label="dB")
-    if c.rd is not None:
-        f, pw = c.rd
+    axes[0].set_title(f"range-time intensity, case '{name}'", fontsize=9)
+    fig.colorbar(im, ax=axes[0], label="dB re. peak")
+    if "range_doppler" in ds:
+        pw = ds["range_doppler"].values[0].astype(float)
         q = 10 * np.log10(pw + 1e-300)
-        im = axes[1].pcolormesh(result.ranges, f, q, shading="auto", vmin=q.max() - 60, vmax=q.max())
+        im = axes[1].pcolormesh(r, ds["rd_doppler"].values, q - q.max(), shading="auto", vmin=-60, vmax=0)
         axes[1].set_xlabel("range [m]")
         axes[1].set_ylabel("Doppler [Hz]")
         axes[1].set_title(f"range-Doppler, first {pw.shape[0]} pulses", fontsize=9)
-        fig.colorbar(im, ax=axes[1], label="dB")
-    return _save(fig, path, overwrite)
+        fig.colorbar(im, ax=axes[1], label="dB re. peak")
+    else:
+        axes[1].set_axis_off()
+    return save_figure(fig, path, overwrite)
 
 
 def sea_figure(spectrum, speed, chi, rao, path, overwrite=False):
-    """Wave spectrum and encounter spectrum; RAO amplitude and phase of heave, roll, pitch, yaw."""
+    """Wave spectrum and encounter spectrum; RAO amplitude and phase of heave, roll, pitch, yaw. ``speed`` [m/s],
+    ``chi`` encounter angle [rad]."""
     from .sea.encounter import encounter_spectrum
 
-    plt = _plt()
+    plt = pyplot()
     lo, hi = spectrum.frequency_range(2e-3)
     hi = 1.5 * hi
     w = np.linspace(0.01, hi, 2000)
@@ -126,4 +157,32 @@ def sea_figure(spectrum, speed, chi, rao, path, overwrite=False):
     axes[2].set_xlabel("wave frequency [rad/s]")
     axes[2].set_ylabel("phase [deg]")
     axes[2].set_title("RAO phase (to the crest at the reference point)", fontsize=9)
-    return _save(fig, path, overwrite)
+    return save_figure(fig, path, overwrite)
+
+
+def figure_files(name, out):
+    """The figure files of a run named ``name`` in folder ``out``: dict kind -> path."""
+    return {"spectrograms": out / f"{name}_spectrograms.png", "radar": out / f"{name}_radar.png",
+            "sea": out / f"{name}_sea.png"}
+
+
+def all_figures(ds, out, overwrite=False, spectrum=None, rao=None):
+    """Draw every figure of a result Dataset into ``out``; the sea figure rebuilds the spectrum and RAOs from the
+    stored config when not given. Returns the paths."""
+    from pathlib import Path
+
+    from .config import validate
+    from .constants import KNOT
+    from .pipeline.build import build_ship, build_spectrum
+
+    cfg = _config(ds)
+    files = figure_files(cfg["name"], Path(out))
+    spectrogram_figure(ds, files["spectrograms"], overwrite)
+    radar_figure(ds, files["radar"], overwrite)
+    if spectrum is None or rao is None:
+        sc = validate({k: v for k, v in cfg.items() if k not in ("cases",)})
+        spectrum = build_spectrum(sc.sea)
+        rao = build_ship(sc.ship)[1]
+    sea_figure(spectrum, cfg["ship"]["speed_kn"] * KNOT, math.radians(cfg["sea"]["heading_deg"]), rao,
+               files["sea"], overwrite)
+    return files

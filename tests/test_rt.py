@@ -27,10 +27,27 @@ if not HAVE_RT:
     pytest.skip(f"Sionna RT not available: {WHY}", allow_module_level=True)
 
 from shipsim import config, scenario  # noqa: E402
+from shipsim.backends.base import BackendContext, PoseBlock, apply_rules  # noqa: E402
 from shipsim.backends.image_method import ImageMethodBackend  # noqa: E402
-from shipsim.rt.backend import SCENE_DIR, SionnaBackend  # noqa: E402
-from shipsim.scenario import build_radar, build_scatterers  # noqa: E402
+from shipsim.pipeline.build import plan  # noqa: E402
+from shipsim.resources import scene_path  # noqa: E402
+from shipsim.rt.backend import SionnaBackend  # noqa: E402
 from shipsim.ship.kinematics import rotation_matrices  # noqa: E402
+
+
+class _Setup:
+    """A validated config's plan; ``paths(backend, ...)`` = backend paths with the shared rules applied."""
+
+    def __init__(self, cfg, scat=None):
+        self.cfg = cfg
+        self.plan = plan(cfg)
+        self.radar = self.plan.radar
+        self.scat = scat if scat is not None else self.plan.scatterers
+        self.ctx = BackendContext(self.radar, self.scat, self.plan.sea, None, None, cfg.sionna)
+
+    def paths(self, be, t, pos, vel, ref, R):
+        b = PoseBlock(t, pos, vel, ref, np.zeros_like(ref), R)
+        return apply_rules(be.paths(b), b, self.scat, self.radar.position)
 
 
 def _poses(scat, n, seed=0, heave=0.3):
@@ -47,17 +64,15 @@ def _poses(scat, n, seed=0, heave=0.3):
 
 @pytest.fixture(scope="module")
 def sea_setup():
-    cfg = config.resolve({"backend": "sionna", "sea": {"reflect": True}})
-    radar = build_radar(cfg["radar"])
-    scat = build_scatterers(cfg["ship"])
-    return cfg, radar, scat, SionnaBackend(cfg, radar, scat)
+    su = _Setup(config.validate({"backend": "sionna", "sea": {"reflect": True}}))
+    return su, su.radar, su.scat, SionnaBackend(su.ctx)
 
 
 def test_four_paths_match_image_method(sea_setup):
-    cfg, radar, scat, be = sea_setup
+    su, radar, scat, be = sea_setup
     t, pos, vel, ref, R = _poses(scat, 4)
-    pt = be(t, pos, vel, ref, R)
-    im = ImageMethodBackend(cfg, radar, scat)(t, pos, vel, ref, R)
+    pt = su.paths(be, t, pos, vel, ref, R)
+    im = su.paths(ImageMethodBackend(su.ctx), t, pos, vel, ref, R)
     high = np.tile(pos[..., 2] > 0.3, (1, 4))  # points near the water: see docs/models.md
     found = (pt.gain != 0) & high
     assert found.sum() >= 0.995 * high.sum()
@@ -75,15 +90,15 @@ def test_four_paths_match_image_method(sea_setup):
 
 
 def test_float32_delays_are_worse_than_float64_lengths(sea_setup):
-    cfg, radar, scat, be = sea_setup
+    su, radar, scat, be = sea_setup
     t, pos, vel, ref, R = _poses(scat, 2, seed=3)
-    im = ImageMethodBackend(cfg, radar, scat)(t, pos, vel, ref, R)
+    im = su.paths(ImageMethodBackend(su.ctx), t, pos, vel, ref, R)
     be.length_mode = "float32"
     try:
-        p32 = be(t, pos, vel, ref, R)
+        p32 = su.paths(be, t, pos, vel, ref, R)
     finally:
         be.length_mode = "float64"
-    p64 = be(t, pos, vel, ref, R)
+    p64 = su.paths(be, t, pos, vel, ref, R)
     ok = (p32.gain != 0) & (im.gain != 0)
     k = 2 * math.pi / radar.wavelength
     e32 = np.max(np.abs(k * (p32.length[ok] - im.length[ok])))
@@ -95,7 +110,7 @@ def test_float32_delays_are_worse_than_float64_lengths(sea_setup):
 def test_no_recompiles_across_poses(sea_setup):
     import drjit as dr
 
-    cfg, radar, scat, be = sea_setup
+    su, radar, scat, be = sea_setup
     # a smooth motion (as in a run): roll, pitch and heave change every pulse. Heave is offset by 1 m so that no
     # point comes near the water: Sionna compiles a few kernels whenever its path count takes a new value
     # (docs/models.md), which a point gaining or losing its sea paths would cause.
@@ -137,14 +152,14 @@ def test_scene_loads_in_plain_sionna_and_material_follows_frequency():
 
     from shipsim.sea.water import effective_conductivity, seawater_permittivity
 
-    scene = load_scene(str(SCENE_DIR / "landing_craft.xml"), merge_shapes=False)
+    scene = load_scene(str(scene_path()), merge_shapes=False)
     assert {"sea", "ship"} <= set(scene.objects)
     mat = scene.objects["sea"].radio_material
     assert float(mat.relative_permittivity[0]) == pytest.approx(seawater_permittivity(3e9, 20, 35).real, rel=1e-5)
     assert float(mat.conductivity[0]) == pytest.approx(effective_conductivity(3e9, 20, 35), rel=1e-5)
-    cfg = config.resolve({"backend": "sionna", "sea": {"reflect": True, "temperature_c": 10.0}})
-    radar = build_radar(cfg["radar"])
-    be = SionnaBackend(cfg, radar, build_scatterers(cfg["ship"]).subset(np.arange(4)))
+    su = _Setup(config.validate({"backend": "sionna", "sea": {"reflect": True, "temperature_c": 10.0}}))
+    su = _Setup(su.cfg, su.scat.subset(np.arange(4)))
+    be = SionnaBackend(su.ctx)
     be.set_frequency(10e9)
     m = be.sea_material
     assert float(m.relative_permittivity[0]) == pytest.approx(seawater_permittivity(10e9, 10, 35).real, rel=1e-5)
@@ -172,16 +187,16 @@ def test_scene_and_solver_built_once_per_run(monkeypatch):
 def test_aspect_dependent_rcs_same_in_sionna_and_image_method():
     from shipsim.ship.scatterers import ScattererSet
 
-    cfg = config.resolve({"backend": "sionna", "sea": {"reflect": True}, "sionna": {"retrace": "every"}})
-    radar = build_radar(cfg["radar"])
-    base = build_scatterers(cfg["ship"]).subset(np.arange(0, 100, 10))
+    cfg = config.validate({"backend": "sionna", "sea": {"reflect": True}, "sionna": {"retrace": "every"}})
+    base = plan(cfg).scatterers.subset(np.arange(0, 100, 10))
     n = len(base)
     rng = np.random.default_rng(4)
     normals = rng.normal(size=(n, 3))
     scat = ScattererSet(base.positions, base.rcs, base.labels, "lobed", normals, np.full(n, 2.0))
     t, pos, vel, ref, R = _poses(scat, 2, seed=8, heave=1.0)
-    pt = SionnaBackend(cfg, radar, scat)(t, pos, vel, ref, R)
-    im = ImageMethodBackend(cfg, radar, scat)(t, pos, vel, ref, R)
+    su = _Setup(cfg, scat)
+    pt = su.paths(SionnaBackend(su.ctx), t, pos, vel, ref, R)
+    im = su.paths(ImageMethodBackend(su.ctx), t, pos, vel, ref, R)
     both = (pt.gain != 0) & (im.gain != 0)
     assert both.sum() > 10
     np.testing.assert_allclose(np.abs(pt.gain[both]), np.abs(im.gain[both]), rtol=0.012)  # 0.1 dB

@@ -95,8 +95,7 @@ def test_aspect_dependent_rcs_law(tmp_path):
     assert np.all(np.isfinite(r.cases[0].echo))
     iso = tmp_path / "iso.csv"
     iso.write_text("x_m,y_m,z_m,rcs_m2\n0,0,3,4\n0,0,3,4\n")
-    cfg_iso = dict(cfg)
-    cfg_iso["ship"] = dict(cfg["ship"], scatterers=str(iso))
+    cfg_iso = cfg.override({"ship.scatterers": str(iso)})
     r_iso = scenario.run(cfg_iso)
     # the lobed plate returns less than the isotropic point except broadside
     assert np.sum(np.abs(r.cases[0].echo) ** 2) < np.sum(np.abs(r_iso.cases[0].echo) ** 2)

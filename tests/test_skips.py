@@ -16,8 +16,7 @@ def _cfg(**over):
 
 def test_switched_off_dofs_not_synthesized():
     res = scenario.run(_cfg(cases=[{"name": "roll", "dofs": ["roll"]}]))
-    assert res.model.info["rows_synthesized"] == 3  # displacement, rate, acceleration of roll only
-    assert res.model.enabled == ("roll",)
+    assert res.cases[0].rows_synthesized == 3  # displacement, rate, acceleration of roll only
     assert np.all(res.cases[0].motion[[0, 1, 2, 4, 5]] == 0)
 
 
@@ -42,16 +41,17 @@ def test_figures_only_when_asked(tmp_path):
     assert not list(tmp_path.glob("*.png")) and (tmp_path / "nofig.nc").is_file()
 
 
-def test_no_sea_means_direct_paths_only_image_method():
-    res = scenario.run(_cfg(backend="image_method", sea={"reflect": False}))
-    # the image-method backend without sea returns only the direct paths, so nothing was dropped or added
-    assert res.info["num_scatterers"] == 100
-    be = scenario._backend(res.config, res.radar, res.scatterers, None)
-    import numpy as _np
-    t = _np.zeros(1)
-    pos = _np.tile(_np.array([[[5000.0, 0, 3.0]]]), (1, 100, 1))
-    pt = be(t, pos, _np.zeros_like(pos), pos[:, 0], _np.eye(3)[None])
-    assert pt.num_paths == 100 and _np.all(pt.kind == 0)
+def test_no_sea_means_direct_paths_only_image_method(monkeypatch):
+    """Without a reflecting sea the image-method backend computes no sea paths at all (not four and then drops
+    three): the sea-path routine is never called, and its echo equals the free-space backend's."""
+    import shipsim.backends.image_method as im
+
+    def boom(*a, **k):
+        raise AssertionError("sea paths computed without sea.reflect")
+    monkeypatch.setattr(im, "image_method_paths", boom)
+    a = scenario.run(_cfg(backend="image_method", sea={"reflect": False}, radar={"noise": False}))
+    b = scenario.run(_cfg(backend="free_space", radar={"noise": False}))
+    np.testing.assert_array_equal(a.cases[0].echo, b.cases[0].echo)
 
 
 def test_paths_outside_window_and_below_sea_are_dropped(tmp_path):

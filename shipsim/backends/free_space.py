@@ -1,4 +1,4 @@
-"""Free-space point scatterers: one direct two-way path per scatterer."""
+"""Free-space point scatterers: one direct two-way path per scatterer (the paper's model)."""
 
 from __future__ import annotations
 
@@ -9,21 +9,19 @@ import numpy as np
 from ..paths import PathTable
 
 
-def free_space_paths(t, positions, velocities, rcs, radar_position, wavelength, mask_below_sea=True):
+def free_space_paths(t, positions, velocities, rcs, radar_position, wavelength):
     """Direct monostatic paths.
 
     ``t`` [s] shape [P]; ``positions``, ``velocities`` earth-frame [m], [m/s] shape [P, N, 3]; ``rcs`` [m^2] shape
     [N]; ``radar_position`` [m] shape [3]; ``wavelength`` [m]. Returns a :class:`PathTable` with
     length = 2 R (float64 exact distances), gain = lambda sqrt(sigma) / ((4 pi)^1.5 R^2) (so |gain|^2 is the radar
-    equation's P_r / P_t for unit antenna gains), doppler = -(2 / lambda) dR/dt. With ``mask_below_sea`` a
-    scatterer below the calm sea surface (earth z < 0) returns nothing (gain 0).
+    equation's P_r / P_t for unit antenna gains), doppler = -(2 / lambda) dR/dt. No sea mask here: the shared
+    rules (:func:`shipsim.backends.base.apply_rules`) remove points below the sea.
     """
     d = positions - np.asarray(radar_position, dtype=float)[None, None, :]
     r = np.sqrt(np.einsum("pni,pni->pn", d, d))
     rdot = np.einsum("pni,pni->pn", d, velocities) / r
     gain = wavelength * np.sqrt(np.asarray(rcs, dtype=float))[None, :] / ((4 * math.pi) ** 1.5 * r * r)
-    if mask_below_sea:
-        gain = np.where(positions[..., 2] < 0.0, 0.0, gain)
     n = positions.shape[1]
     return PathTable(np.asarray(t), 2.0 * r, gain.astype(complex), -2.0 * rdot / wavelength,
                      np.arange(n), np.zeros(n, dtype=int))
@@ -36,3 +34,17 @@ def far_field_range(positions, reference, radar_position):
     r0 = np.linalg.norm(d0, axis=1)
     u = d0 / r0[:, None]
     return r0[:, None] + np.einsum("pni,pi->pn", positions - reference[:, None, :], u)
+
+
+class FreeSpaceBackend:
+    """Direct paths only (:func:`free_space_paths`)."""
+
+    name = "free_space"
+
+    def __init__(self, context):
+        self.radar = context.radar
+        self.rcs = context.scatterers.rcs
+
+    def paths(self, block):
+        return free_space_paths(block.t, block.positions, block.velocities, self.rcs, self.radar.position,
+                                self.radar.wavelength)

@@ -27,16 +27,16 @@ import numpy as np
 from ..paths import PathTable
 
 
-def sea_permittivity(cfg, frequency):
-    """Complex relative permittivity of the sea from the config (explicit, or ITU-R P.527 from T and S)."""
+def sea_permittivity(frequency, permittivity=None, conductivity_s_m=None, temperature_c=20.0, salinity_psu=35.0):
+    """Complex relative permittivity of the sea at ``frequency`` [Hz]: explicit ``permittivity`` (real part) and
+    ``conductivity_s_m`` [S/m], or ITU-R P.527 sea water from ``temperature_c`` [degC] and ``salinity_psu``."""
     from ..sea.water import seawater_permittivity
 
-    sea = cfg["sea"]
-    if sea["permittivity"] is not None:
+    if permittivity is not None:
         eps0 = 8.8541878128e-12
-        sig = sea["conductivity_s_m"] or 0.0
-        return complex(sea["permittivity"], -sig / (2 * math.pi * frequency * eps0))
-    return complex(seawater_permittivity(frequency, sea["temperature_c"], sea["salinity_psu"]))
+        sig = conductivity_s_m or 0.0
+        return complex(permittivity, -sig / (2 * math.pi * frequency * eps0))
+    return complex(seawater_permittivity(frequency, temperature_c, salinity_psu))
 
 
 def image_method_paths(t, positions, velocities, rcs, radar_position, wavelength, eps, polarization="V",
@@ -68,28 +68,29 @@ def image_method_paths(t, positions, velocities, rcs, radar_position, wavelength
 
 
 class ImageMethodBackend:
-    """backend(t, pos, vel, ref, R) -> four-path :class:`PathTable` for the config's sea and radar."""
+    """Four paths per point over the calm sea (:func:`image_method_paths`); only the direct paths when the sea
+    does not reflect (nothing is computed for paths the scene cannot have)."""
 
-    def __init__(self, cfg, radar, scatterers, polarization="V"):
-        self.radar = radar
-        self.scat = scatterers
-        self.rcs = scatterers.rcs
-        self.reflect = bool(cfg["sea"]["reflect"])
-        self.eps = sea_permittivity(cfg, radar.carrier)
-        self.polarization = polarization
+    name = "image_method"
 
-    def __call__(self, t, pos, vel, ref, R):
-        pt = image_method_paths(t, pos, vel, self.rcs, self.radar.position, self.radar.wavelength, self.eps,
-                                self.polarization, self.reflect)
-        if self.scat.aspect_dependent:
-            rp = np.asarray(self.radar.position, float)
-            img = rp * np.array([1.0, 1.0, -1.0])
-            n = pos.shape[1]
-            src = {0: (rp, rp), 1: (img, rp), 2: (rp, img), 3: (img, img)}  # (incident, scattered) leg sources
-            vin = np.concatenate([np.broadcast_to(src[k][0], (n, 3)) for k in range(4)])[None]
-            vout = np.concatenate([np.broadcast_to(src[k][1], (n, 3)) for k in range(4)])[None]
-            f = self.scat.aspect_factor(R, np.concatenate([pos] * 4, axis=1), vin, vout, pt.scatterer)
-            pt.gain = pt.gain * f
-        if not self.reflect:  # no sea: only the direct paths (skip what the scene does not need)
-            pt = pt.select(pt.kind == 0)
+    def __init__(self, context):
+        self.radar = context.radar
+        self.rcs = context.scatterers.rcs
+        self.sea = context.sea
+        self.n = len(context.scatterers)
+        rp = np.asarray(self.radar.position, float)
+        img = self.sea.image(rp)
+        src = {0: (rp, rp), 1: (img, rp), 2: (rp, img), 3: (img, img)}  # (incident, scattered) leg sources
+        self.source_in = np.concatenate([np.broadcast_to(src[k][0], (self.n, 3)) for k in range(4)])[None]
+        self.source_out = np.concatenate([np.broadcast_to(src[k][1], (self.n, 3)) for k in range(4)])[None]
+
+    def paths(self, block):
+        if not self.sea.reflect:
+            from .free_space import free_space_paths
+
+            return free_space_paths(block.t, block.positions, block.velocities, self.rcs, self.radar.position,
+                                    self.radar.wavelength)
+        pt = image_method_paths(block.t, block.positions, block.velocities, self.rcs, self.radar.position,
+                                self.radar.wavelength, self.sea.permittivity, self.sea.polarization)
+        pt.source_in, pt.source_out = self.source_in, self.source_out
         return pt

@@ -27,9 +27,22 @@ from ..errors import ConfigError, ShipsimError
 from ..paths import PathTable
 from .llvm import init_mitsuba
 
-SCENE_DIR = Path(__file__).resolve().parents[2] / "scenes"
 SENSING, SPECULAR = 16, 1
 KIND_OF = {(SENSING,): 0, (SPECULAR, SENSING): 1, (SENSING, SPECULAR): 2, (SPECULAR, SENSING, SPECULAR): 3}
+
+
+def scene_files(scene=None, hull_mesh=None):
+    """(scene XML, hull mesh) paths: the given ones, or the packaged landing-craft scene and its hull. The hull
+    mesh defaults to ``meshes/lcu1610.ply`` beside the scene. One-line errors name the missing file."""
+    from ..resources import scene_path
+
+    xml = Path(scene) if scene else scene_path()
+    if not xml.is_file():
+        raise ConfigError(f"scene: {xml}: scene file not found")
+    hull = Path(hull_mesh) if hull_mesh else xml.parent / "meshes" / "lcu1610.ply"
+    if not hull.is_file():
+        raise ConfigError(f"ship.hull_mesh: {hull}: file not found")
+    return xml, str(hull)
 
 
 def euler_from_matrix(R):
@@ -41,33 +54,32 @@ def euler_from_matrix(R):
 
 
 class SionnaBackend:
-    """Callable backend(t, pos, vel, ref, R) -> :class:`PathTable` with 4 columns per scatterer
-    (kind-major: column = kind * N + scatterer; kinds as :data:`shipsim.paths.PATH_KINDS`).
+    """Sionna RT backend: :meth:`paths` gives 4 columns per scatterer (kind-major: column = kind * N + scatterer;
+    kinds as :data:`shipsim.paths.PATH_KINDS`).
 
-    Re-tracing (config ``sionna.retrace``): ``every`` traces every pulse; ``fixed`` every ``retrace_every``
-    pulses; ``adaptive`` (default) traces again when the pose has turned by more than ``retrace_angle_deg``
-    or moved by more than ``retrace_translation_m`` since the last trace, when the set of visible paths may
-    have changed (a scatterer crossed the sea surface, or its flat-sea reflection point moved into or out of
-    the target's exclusion box, widened by ``retrace_box_margin_m``), or after ``retrace_max_pulses``. Between traces the path set
-    and gains come from the bracketing traces (gains interpolated linearly) and every pulse's lengths and
-    Doppler are exact float64 values from its own scatterer positions and the traced virtual sources.
+    Re-tracing (``context.options``: :class:`shipsim.config.Sionna`; the schedule is
+    :func:`shipsim.backends.retrace.trace_plan`): ``every`` traces every pulse; ``fixed`` every ``retrace_every``
+    pulses; ``adaptive`` (default) traces again when the pose has turned by more than ``retrace_angle_deg`` or
+    moved by more than ``retrace_translation_m`` since the last trace, when the set of visible paths may have
+    changed (a scatterer crossed the sea surface, or its flat-sea reflection point moved into or out of the
+    target's exclusion box, widened by ``retrace_box_margin_m``), or after ``retrace_max_pulses``. Between traces
+    the path set and gains come from the bracketing traces (gains interpolated linearly) and every pulse's lengths
+    and Doppler are exact float64 values from its own scatterer positions and the traced virtual sources.
     """
 
-    def __init__(self, cfg, radar, scatterers, particulars=None, scene_xml=None, length_mode=None,
-                 samples_per_sp=None, spec_count_size=2**14, polarization="V", exclusion_pad=0.25, retrace=None):
-        sc = cfg.get("sionna", {})
-        length_mode = length_mode or sc.get("length_mode", "float64")
-        samples_per_sp = samples_per_sp or sc.get("samples_per_sp", 256)
-        self.retrace = retrace or sc.get("retrace", "adaptive")
-        self.retrace_every = int(sc.get("retrace_every", 10))
-        self.tol_angle = math.radians(float(sc.get("retrace_angle_deg", 1.0)))
-        self.tol_translation = float(sc.get("retrace_translation_m", 2.0))
-        self.max_interval = int(sc.get("retrace_max_pulses", 100))
-        self.near_water = float(sc.get("retrace_box_margin_m", 0.5))
-        if length_mode not in ("float64", "float32"):
-            raise ConfigError(f"sionna.length_mode: must be 'float64' or 'float32', got {length_mode!r}")
-        if self.retrace not in ("every", "fixed", "adaptive"):
-            raise ConfigError(f"sionna.retrace: must be 'every', 'fixed' or 'adaptive', got {self.retrace!r}")
+    name = "sionna"
+
+    def __init__(self, context, spec_count_size=2**14, exclusion_pad=0.25, retrace=None):
+        from ..backends.retrace import RetracePolicy
+        from ..config import Sionna
+
+        sc = context.options if context.options is not None else Sionna()
+        radar, scatterers, sea = context.radar, context.scatterers, context.sea
+        polarization = sea.polarization
+        length_mode = sc.length_mode
+        self.policy = RetracePolicy(retrace or sc.retrace, sc.retrace_every, math.radians(sc.retrace_angle_deg),
+                                    sc.retrace_translation_m, sc.retrace_max_pulses, sc.retrace_box_margin_m)
+        samples_per_sp = sc.samples_per_sp
         self.mi = mi = init_mitsuba()
         import drjit as dr
         from sionna.rt import PlanarArray, RadioMaterial, Receiver, Transmitter, load_scene
@@ -82,28 +94,22 @@ class SionnaBackend:
         self.scat = scatterers
         self.length_mode = length_mode
         self.samples_per_sp = int(samples_per_sp)
-        self.reflect = bool(cfg["sea"]["reflect"])
+        self.reflect = bool(sea.reflect)
         self.max_depth = 3 if self.reflect else 1
         SBCandidateGenerator.MIN_SPEC_COUNT_SIZE = int(spec_count_size)
-        xml = Path(scene_xml) if scene_xml else SCENE_DIR / "landing_craft.xml"
-        if not xml.is_file():
-            raise ShipsimError(f"{xml}: scene file not found (regenerate with 'shipsim scene')")
-        hull_ply = cfg["ship"]["hull_mesh"] or str(xml.parent / "meshes" / "lcu1610.ply")
-        if not Path(hull_ply).is_file():
-            raise ConfigError(f"ship.hull_mesh: {hull_ply}: file not found")
+        xml, hull_ply = scene_files(context.scene, context.hull_mesh)
         self.hull_body, _ = read_mesh(hull_ply)
         scene = load_scene(str(xml), merge_shapes=False)
         scene.frequency = radar.carrier
         drop = ["ship"] + ([] if self.reflect else ["sea"])
         scene.remove([n for n in drop if scene.get(n) is not None])
         if self.reflect:
-            sea = cfg["sea"]
-            if sea["permittivity"] is not None:
-                eps_re = float(sea["permittivity"])
-                sig = float(sea["conductivity_s_m"] if sea["conductivity_s_m"] is not None else 0.0)
+            if sea.explicit:
+                eps_re = float(sea.permittivity_real)
+                sig = float(sea.conductivity_s_m if sea.conductivity_s_m is not None else 0.0)
                 mat = RadioMaterial("sea_water_cfg", relative_permittivity=eps_re, conductivity=sig, thickness=10.0)
             else:
-                tc, sp = float(sea["temperature_c"]), float(sea["salinity_psu"])
+                tc, sp = float(sea.temperature_c), float(sea.salinity_psu)
 
                 def update(freq):
                     f = float(freq[0]) if hasattr(freq, "__len__") else float(freq)
@@ -111,6 +117,8 @@ class SionnaBackend:
                             mi.Float(float(effective_conductivity(f, tc, sp))))
 
                 mat = RadioMaterial("sea_water_p527", thickness=10.0, frequency_update_callback=update)
+            if scene.get("sea") is None:
+                raise ShipsimError(f"{xml}: the scene has no shape 'sea' (id mesh-sea) for sea.reflect: true")
             scene.get("sea").radio_material = mat
             self.sea_material = mat
         arr = PlanarArray(num_rows=1, num_cols=1, pattern="iso", polarization=polarization)
@@ -261,43 +269,21 @@ class SionnaBackend:
         return gain, VIN, VOUT, L32
 
     def trace_plan(self, pos, ref, R):
-        """Which pulses of a block to trace [P] bool, from the retrace mode (see :class:`SionnaBackend`)."""
-        npul = pos.shape[0]
-        plan = np.zeros(npul, bool)
-        if self.retrace == "every" or self.length_mode == "float32" or npul <= 2:
-            plan[:] = True
-            return plan
-        plan[0] = plan[-1] = True
-        if self.retrace == "fixed":
-            plan[:: self.retrace_every] = True
-            return plan
-        last = 0
-        # visibility class of each point: below the sea / its flat-sea reflection point inside the target's
-        # exclusion box (Sionna skips intersections there, so the sea-bounce paths vanish: docs/models.md) /
-        # clear. A change of class may change the set of paths: trace again.
-        rp = np.asarray(self.radar.position, float)
-        img = rp * np.array([1.0, 1.0, -1.0])
-        half = self.half_extents
+        """Which pulses of a block to trace [P] bool (:func:`shipsim.backends.retrace.trace_plan`)."""
+        from ..backends.retrace import RetracePolicy, trace_plan, visibility_classes
 
-        # classes of every pulse at once: [P, N]
-        z = pos[..., 2]
-        f = np.clip(z / np.maximum(z + rp[2], 1e-9), 0.0, 1.0)
-        spec = pos + (img[None, None, :] - pos) * f[..., None]  # where the ray to the radar's image meets z = 0
-        c = ref + np.einsum("pij,j->pi", R, self.box_centre)
-        loc = np.einsum("pni,pij->pnj", spec - c[:, None, :], R)
-        inside = np.all(np.abs(loc) <= half[None, None, :] + self.near_water, axis=2)
-        cls = np.where(z < 0, 0, np.where(inside, 1, 2))
-        # rotation angle of R[last]^T R[p] and translation, against the last trace
-        below = cls[0]
-        for p in range(1, npul):
-            tr = np.einsum("ij,ij->", R[last], R[p])  # trace(R_last^T R_p)
-            ang = math.acos(max(-1.0, min(1.0, (tr - 1.0) / 2.0)))
-            moved = float(np.linalg.norm(ref[p] - ref[last]))
-            if (ang > self.tol_angle or moved > self.tol_translation or p - last >= self.max_interval
-                    or np.any(cls[p] != below)):
-                plan[p] = True
-                last, below = p, cls[p]
-        return plan
+        pol = self.policy
+        if self.length_mode == "float32":  # Sionna's own lengths exist only where traced
+            pol = RetracePolicy("every")
+        cls = None
+        if pol.mode == "adaptive":
+            cls = visibility_classes(pos, ref, R, self.radar.position, self.box_centre, self.half_extents,
+                                     pol.margin)
+        return trace_plan(pol, ref, R, cls)
+
+    def paths(self, block):
+        """Paths of a :class:`shipsim.backends.base.PoseBlock` (see the class docstring)."""
+        return self(block.t, block.positions, block.velocities, block.reference, block.rotation)
 
     def __call__(self, t, pos, vel, ref, R):
         npul, n = pos.shape[0], pos.shape[1]
@@ -347,11 +333,10 @@ class SionnaBackend:
         rout = np.linalg.norm(dout, axis=2)
         L = np.where(use_b, L32T[ib], L32T[ia]) if self.length_mode == "float32" else rin + rout
         Dp = -np.einsum("pmi,pmi->pm", din / rin[..., None] + dout / rout[..., None], V4) / self.radar.wavelength
-        if self.scat.aspect_dependent:  # Sionna traces ConstantRCS(1): apply the lobe on the legs' sources
-            g = g * self.scat.aspect_factor(R, P4, vin, vout, np.tile(np.arange(n), 4))
-        G = np.where(P4[..., 2] >= 0.0, g, 0.0)  # below the sea: no path (docs/models.md)
+        # the aspect lobe and the below-sea mask are applied by shipsim.backends.base.apply_rules
+        G = g
         Dp[G == 0] = np.nan
         self.stats["fill_s"] = self.stats.get("fill_s", 0.0) + time.perf_counter() - t3
         kinds = np.repeat(np.arange(4), n)
         return PathTable(np.asarray(t), L, G, Dp, np.tile(np.arange(n), 4), kinds,
-                         info={"traced": int(traced.size)})
+                         info={"traced": int(traced.size)}, source_in=vin, source_out=vout)

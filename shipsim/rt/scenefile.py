@@ -49,20 +49,29 @@ XML = """<scene version="2.1.0">
 """
 
 
-def write_scene(folder="scenes", frequency_hz=3.0e9, temperature_c=20.0, salinity_psu=35.0):
-    """Write the scene XML and its PLY meshes into ``folder``. Returns the XML path."""
+def write_scene(folder="scenes", frequency_hz=3.0e9, temperature_c=20.0, salinity_psu=35.0, overwrite=True):
+    """Write the scene XML and its PLY meshes into ``folder``, each file atomically. Returns the XML path.
+    ``frequency_hz`` [Hz], ``temperature_c`` [degC], ``salinity_psu`` [psu] set the sea-water values (checked
+    before anything is written)."""
+    import math
+
+    from ..io import atomic_write
     from ..sea.water import effective_conductivity, seawater_permittivity
 
+    for name, v in (("frequency_hz", frequency_hz), ("temperature_c", temperature_c),
+                    ("salinity_psu", salinity_psu)):
+        if not math.isfinite(float(v)):
+            raise ValueError(f"{name}: must be finite, got {v!r}")
+    eps = complex(seawater_permittivity(frequency_hz, temperature_c, salinity_psu))
+    sig = float(effective_conductivity(frequency_hz, temperature_c, salinity_psu))
     folder = Path(folder)
     (folder / "meshes").mkdir(parents=True, exist_ok=True)
     v, f = landing_craft_hull()
-    write_ply(folder / "meshes" / "lcu1610.ply", v, f)
-    v, f = sea_plane()
-    write_ply(folder / "meshes" / "sea.ply", v, f)
-    eps = complex(seawater_permittivity(frequency_hz, temperature_c, salinity_psu))
-    sig = float(effective_conductivity(frequency_hz, temperature_c, salinity_psu))
+    atomic_write(folder / "meshes" / "lcu1610.ply", lambda tmp: write_ply(tmp, v, f), overwrite)
+    v2, f2 = sea_plane()
+    atomic_write(folder / "meshes" / "sea.ply", lambda tmp: write_ply(tmp, v2, f2), overwrite)
     xml = XML.format(freq_ghz=frequency_hz / 1e9, temp_c=temperature_c, sal=salinity_psu, eps_re=eps.real,
                      eps_im=-eps.imag, sigma=sig)
     p = folder / "landing_craft.xml"
-    p.write_text(xml)
+    atomic_write(p, lambda tmp: Path(tmp).write_text(xml), overwrite)
     return p

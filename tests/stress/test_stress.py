@@ -172,7 +172,7 @@ def test_refuses_what_exceeds_limits():
         config.resolve({"duration_s": 3600, "radar": {"prf_hz": 10000}})
     with pytest.raises(ConfigError, match=r"duration_s: the run needs about .* GiB .* above the limit"):
         scenario.run(config.resolve({"duration_s": 3600.0, "radar": {"prf_hz": 1000.0}}))
-    with pytest.raises(ConfigError, match=r"geometry.range_m: the ship is inside the radar's blind range"):
+    with pytest.raises(ConfigError, match=r"geometry.range_m: the ship .* comes within the radar's blind range 1499 m"):
         scenario.run(cfg(geometry={"range_m": 500.0}))
 
 

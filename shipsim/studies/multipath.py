@@ -6,13 +6,13 @@ Used by ``shipsim results --multipath``; the section lands in docs/results.md.
 
 from __future__ import annotations
 
-import copy
 import math
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+from shipsim.resources import example_path
+
 
 
 def _rel_db(a, b):
@@ -20,20 +20,18 @@ def _rel_db(a, b):
 
 
 def run_comparison(out_dir, use_sionna=True, duration=2.0):
-    from . import config, scenario
-    from .backends.image_method import image_method_paths, sea_permittivity
-    from .plotting import _plt, _save
+    from shipsim import config, scenario
+    from shipsim.backends.image_method import image_method_paths, sea_permittivity
+    from shipsim.plotting import pyplot, save_figure
 
-    base = config.load(ROOT / "configs" / "multipath_vs_free_space.yaml")
-    base["duration_s"] = duration
-    base["outputs"]["figures"] = False
+    base = config.load(example_path("multipath_vs_free_space")).override(duration_s=duration,
+                                                                          outputs={"figures": False})
     runs = {}
     for name, backend, reflect in (("free space", "free_space", False), ("image method", "image_method", True),
                                    ("Sionna RT", "sionna", True)):
         if backend == "sionna" and not use_sionna:
             continue
-        cfg = copy.deepcopy(base)
-        cfg["backend"], cfg["sea"]["reflect"] = backend, reflect
+        cfg = base.override({"backend": backend, "sea.reflect": reflect})
         runs[name] = scenario.run(cfg)
     fs = runs["free space"]
     rows = []
@@ -49,10 +47,11 @@ def run_comparison(out_dir, use_sionna=True, duration=2.0):
                      "extent": c.metrics["spectrogram_extent_20db_hz"]})
     # interference with height: two-way multipath factor of a point 5 km away, analytic, and Sionna's points
     radar = fs.radar
-    R = float(base["geometry"]["range_m"])
+    R = float(base.geometry.range_m)
     z = np.linspace(0.05, 14, 1200)
     pos = np.stack([np.full_like(z, R), 0 * z, z], 1)[None]
-    eps = sea_permittivity(base, radar.carrier)
+    eps = sea_permittivity(radar.carrier, base.sea.permittivity, base.sea.conductivity_s_m, base.sea.temperature_c,
+                           base.sea.salinity_psu)
     pt = image_method_paths(np.zeros(1), pos, np.zeros_like(pos), np.ones(z.size), radar.position, radar.wavelength,
                             eps)
     k = 2 * math.pi / radar.wavelength
@@ -60,7 +59,7 @@ def run_comparison(out_dir, use_sionna=True, duration=2.0):
     tot = sum(pt.gain[0, j * n:(j + 1) * n] * np.exp(-1j * k * pt.length[0, j * n:(j + 1) * n]) for j in range(4))
     factor_db = 20 * np.log10(np.abs(tot) / np.abs(pt.gain[0, :n]))
     h = radar.position[2]
-    plt = _plt()
+    plt = pyplot()
     nrow = 2 + (1 if "Sionna RT" in runs else 0)
     fig, axes = plt.subplots(nrow, 2, figsize=(11, 3.0 * nrow), constrained_layout=True)
     ref_sg = fs.cases[0].spectrogram
@@ -100,7 +99,7 @@ def run_comparison(out_dir, use_sionna=True, duration=2.0):
     ax.legend(fontsize=7, loc="lower right")
     for a in axes.ravel()[len(panels) + 2:]:
         a.axis("off")
-    fig_path = _save(fig, Path(out_dir) / "figures" / "multipath_vs_free_space.png", overwrite=True)
+    fig_path = save_figure(fig, Path(out_dir) / "figures" / "multipath_vs_free_space.png", overwrite=True)
     return rows, fig_path, {"lobe_m": radar.wavelength * R / (4 * h), "null_m": radar.wavelength * R / (2 * h),
                             "eps": eps, "extra_delay_mm": 2 * h * 12.0 / R * 1e3, "range_res": radar.range_resolution}
 

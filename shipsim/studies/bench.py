@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+from shipsim.resources import example_path
+
 
 
 def _best(fn, repeat=3):
@@ -31,9 +32,9 @@ def _best(fn, repeat=3):
 
 
 def bench_motion(quick=False):
-    from .motion.rao import LCU_1610, ClosedFormRAO
-    from .motion.synthesis import synthesize_motion
-    from .sea.spectra import make_spectrum
+    from shipsim.motion.rao import LCU_1610, ClosedFormRAO
+    from shipsim.motion.synthesis import synthesize_motion
+    from shipsim.sea.spectra import make_spectrum
 
     n_t = 100_000 if quick else 1_000_000
     m = synthesize_motion(make_spectrum("ittc", 1.88), ClosedFormRAO(LCU_1610), 2.5, math.radians(45),
@@ -52,10 +53,10 @@ def bench_motion(quick=False):
 
 
 def bench_radar(quick=False):
-    from . import config, scenario
-    from .constants import C0
-    from .radar.echo import synthesize_compressed
-    from .radar.radar import Radar
+    from shipsim import config, scenario
+    from shipsim.constants import C0
+    from shipsim.radar.echo import synthesize_compressed
+    from shipsim.radar.radar import Radar
 
     radar = Radar()
     P, N = (1000 if quick else 5000), 100
@@ -76,9 +77,9 @@ def bench_radar(quick=False):
                      f"{N} scatterers x {P} pulses, {2 * radar.pulse.response_table[1] + 1} bins each", t1,
                      f"{P * N / t1:.3g} scatterer-pulses/s"))
     numba.set_num_threads(nthreads)
-    cfg = config.load(ROOT / "configs" / "paper_sea_state_4.yaml")
+    cfg = config.load(example_path("paper_sea_state_4"))
     if quick:
-        cfg["duration_s"] = 2.0
+        cfg = cfg.override(duration_s=2.0)
     scenario.run(cfg)  # warm (numba cache, tables)
     res = {}
 
@@ -94,21 +95,21 @@ def bench_radar(quick=False):
 
 
 def bench_rt(quick=False):
-    from .rt.llvm import init_mitsuba
+    from shipsim.rt.llvm import init_mitsuba
 
     init_mitsuba()  # before drjit is imported: it selects the libLLVM
-    from . import config
-    from .backends.image_method import ImageMethodBackend
-    from .rt.backend import SionnaBackend
-    from .scenario import build_radar, build_scatterers
-    from .ship.kinematics import rotation_matrices
+    from shipsim import config
+    from shipsim.backends.image_method import ImageMethodBackend
+    from shipsim.pipeline.build import plan
+    from shipsim.rt.backend import SionnaBackend
+    from shipsim.ship.kinematics import rotation_matrices
 
     import drjit as dr
 
-    cfg = config.resolve({"backend": "sionna", "sea": {"reflect": True}})
-    radar = build_radar(cfg["radar"])
-    scat = build_scatterers(cfg["ship"])
-    be = SionnaBackend(cfg, radar, scat, retrace="every")
+    cfg = config.validate({"backend": "sionna", "sea": {"reflect": True}})
+    pl = plan(cfg)
+    radar, scat = pl.radar, pl.scatterers
+    be = SionnaBackend(pl.backend_context, retrace="every")
     n = 20 if quick else 100
     t = np.arange(n) / 500.0
     roll = np.radians(3) * np.sin(2 * np.pi * t / 4)
@@ -126,9 +127,11 @@ def bench_rt(quick=False):
     hist = dr.kernel_history()
     misses = sum(1 for h in hist if h.get("type") == dr.KernelType.JIT and not h.get("cache_hit", True))
     npaths = int(np.count_nonzero(pt.gain[0]))
-    im = ImageMethodBackend(cfg, radar, scat)
+    im = ImageMethodBackend(pl.backend_context)
     t1 = time.perf_counter()
-    im(t, pos, vel, ref, R)
+    from shipsim.backends.base import PoseBlock
+
+    im.paths(PoseBlock(t, pos, vel, ref, np.zeros_like(ref), R))
     el_im = time.perf_counter() - t1
     st = be.stats
     return [("Sionna RT every-pulse tracing", f"{len(scat)} points, flat sea, max_depth 3, {npaths} paths/pulse, "
@@ -141,7 +144,7 @@ def bench_rt(quick=False):
 def main(args):
     which = args.which
     if args.out:
-        from .io import check_writable
+        from shipsim.io import check_writable
         check_writable(args.out, getattr(args, "overwrite", False))
         if which in ("all", "accuracy"):
             check_writable(Path(args.out).parent / "figures" / "accuracy.png", getattr(args, "overwrite", False))
@@ -153,7 +156,7 @@ def main(args):
     if which in ("all", "rt"):
         rows += bench_rt(args.quick)
     if which in ("all", "accuracy"):
-        from .accuracy import bench_accuracy
+        from shipsim.studies.accuracy import bench_accuracy
         rows += bench_accuracy(args)
     lines = [f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}, "
              f"numpy {np.__version__}", "", "| benchmark | size | time [s] | result |", "|---|---|---|---|"]
@@ -162,6 +165,6 @@ def main(args):
     text = "\n".join(lines)
     print(text)
     if args.out:
-        from .io import atomic_write
+        from shipsim.io import atomic_write
         atomic_write(args.out, lambda tmp: Path(tmp).write_text(text + "\n"), overwrite=True)
     return 0

@@ -8,13 +8,13 @@ frequency and amplitude than pitch-induced.
 
 from __future__ import annotations
 
-import copy
 import math
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+from shipsim.resources import example_path
+
 SEEDS = (1, 2, 3, 4, 5)
 
 
@@ -30,19 +30,18 @@ def _dominant_frequency(series, t):
 
 
 def run_paper(out_dir, seeds=SEEDS, quiet=True):
-    from . import config, plotting, scenario
-    from .motion.rao import DOFS
+    from shipsim import config, plotting, scenario
+    from shipsim.choices import DOFS
 
     rows, figs = [], {}
     for ss in (3, 4):
-        base = config.load(ROOT / "configs" / f"paper_sea_state_{ss}.yaml")
+        base = config.load(example_path(f"paper_sea_state_{ss}"))
         for seed in seeds:
-            cfg = copy.deepcopy(base)
-            cfg["seed"] = seed
+            cfg = base.override(seed=seed)
             res = scenario.run(cfg)
             if seed == seeds[0]:
                 p = Path(out_dir) / "figures" / f"paper_sea_state_{ss}.png"
-                plotting.paper_figure(res, p, overwrite=True)
+                plotting.spectrogram_figure(res.to_dataset(), p, overwrite=True)
                 figs[ss] = p
             mod = res.model
             a2 = {d: np.abs(mod.coef[DOFS.index(d)]) ** 2 for d in ("roll", "pitch")}
@@ -66,13 +65,13 @@ def run_paper(out_dir, seeds=SEEDS, quiet=True):
 
 
 def _write_text(path, text):
-    from .io import atomic_write
+    from shipsim.io import atomic_write
 
     atomic_write(path, lambda tmp: Path(tmp).write_text(text), overwrite=True)
 
 
 def main(args):
-    from .io import check_writable
+    from shipsim.io import check_writable
 
     out = Path(args.out)
     targets = [out / "results.md", out / "figures" / "paper_sea_state_3.png", out / "figures" / "paper_sea_state_4.png"]
@@ -81,7 +80,7 @@ def main(args):
     for t in targets:  # refuse before any work
         check_writable(t, getattr(args, "overwrite", False))
     if getattr(args, "multipath", False):
-        from .compare import run_comparison, section
+        from shipsim.studies.multipath import run_comparison, section
         rows_m, fig, geo = run_comparison(out, use_sionna=not getattr(args, "no_sionna", False))
         _write_text(out / "results_multipath.md", section(rows_m, fig, geo, out))
         for r in rows_m:
@@ -124,8 +123,8 @@ def main(args):
              "## The paper's statements", "", "| statement | holds | figures |", "|---|---|---|"]
     for name, ok, fig in checks:
         lines.append(f"| {name} | {'yes' if ok else '**no**'} | {fig} |")
-    from .motion.rao import LCU_1610
-    from .constants import G
+    from shipsim.motion.rao import LCU_1610
+    from shipsim.constants import G
     tr = LCU_1610.roll_natural_period
     tp = 2 * math.pi / math.sqrt(G / (2 * LCU_1610.draught))
     lines += ["", "## Discussion", "",

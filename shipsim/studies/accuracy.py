@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+from shipsim.resources import example_path
+
 
 METHODS = [("reference: Sionna every pulse, float64 lengths", {"backend": "sionna", "retrace": "every"}),
            ("Sionna every pulse, raw float32 tau", {"backend": "sionna", "retrace": "every", "length_mode": "float32"})]
@@ -36,24 +37,18 @@ METHODS += [("Sionna adaptive (default)", {"backend": "sionna", "retrace": "adap
 
 
 def _config(opts, duration):
-    from . import config
+    from shipsim import config
 
-    cfg = config.load(ROOT / "configs" / "paper_sea_state_4.yaml")
-    cfg["duration_s"] = duration
-    cfg["cases"] = [{"name": "all", "dofs": ["heave", "roll", "pitch", "yaw"]}]
-    cfg["radar"]["noise"] = False
-    cfg["outputs"].update({"figures": False, "range_doppler": False})
-    cfg["backend"] = opts["backend"]
-    cfg["sea"]["reflect"] = opts["backend"] != "free_space"
-    for k in ("retrace", "retrace_every", "length_mode"):
-        if k in opts:
-            cfg["sionna"][k] = opts[k]
-    return cfg
+    cfg = config.load(example_path("paper_sea_state_4"))
+    return cfg.override({"duration_s": duration, "cases": [{"name": "all", "dofs": ["heave", "roll", "pitch", "yaw"]}],
+                         "radar.noise": False, "outputs": {"figures": False, "range_doppler": False},
+                         "backend": opts["backend"], "sea.reflect": opts["backend"] != "free_space",
+                         "sionna": {k: opts[k] for k in ("retrace", "retrace_every", "length_mode") if k in opts}})
 
 
 def worker(opts_json, out_path, duration):
     """Run one method; save echo, spectrogram, timings and peak RSS."""
-    from . import scenario
+    from shipsim import scenario
 
     opts = json.loads(opts_json)
     cfg = _config(opts, float(duration))
@@ -108,9 +103,9 @@ def summarize(folder, duration, out=None):
 
 
 def _plot(points, path):
-    from .plotting import _plt, _save
+    from shipsim.plotting import pyplot, save_figure
 
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 4.5), constrained_layout=True)
     for k, (name, t, e) in enumerate(points[1:]):  # the reference itself has no error
         ax.plot(t, e, "o")
@@ -124,7 +119,7 @@ def _plot(points, path):
     ax.set_ylabel("spectrogram error vs every-pulse tracing [dB]")
     ax.axhline(-40, color="r", ls=":", lw=0.8)
     ax.set_title("run time against error, paper sea state 4 scenario", fontsize=9)
-    _save(fig, path, overwrite=True)
+    save_figure(fig, path, overwrite=True)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,109 @@
+"""The propagation seam: what a backend is given, what it returns, and the rules applied once after any backend.
+
+A backend is built once per run from a :class:`BackendContext` (plain typed parameters, no config mapping) and then
+maps each block of ship poses (:class:`PoseBlock`) to a :class:`shipsim.paths.PathTable`. It computes the physics
+of its propagation model only; :func:`apply_rules` then applies, identically for every backend:
+
+* the aspect-dependent RCS lobe of each scattering point (:meth:`ScattererSet.aspect_factor`), on the virtual
+  sources of the path's two legs (``PathTable.source_in`` / ``source_out``; the radar for a direct path);
+* the calm-sea mask: a point below the sea surface (earth z < 0) returns nothing (gain 0, Doppler NaN).
+
+Window culling (paths that cannot reach the receive window) is done by the simulate stage. Adding a backend is one
+module with a class that follows :class:`Backend` plus one line in :mod:`shipsim.backends.registry`
+(docs/architecture.md has a worked example).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional, Protocol, runtime_checkable
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SeaSurface:
+    """The calm sea plane z = 0 as a reflector.
+
+    ``reflect``: whether it reflects at all; ``permittivity``: complex relative permittivity (exp(+j omega t):
+    Im <= 0) at the carrier; ``temperature_c`` [degC], ``salinity_psu`` [psu] when it is ITU-R P.527 sea water
+    (``explicit`` False), else the explicit ``permittivity`` and ``conductivity_s_m`` [S/m] of the config;
+    ``polarization`` 'V' or 'H'."""
+
+    reflect: bool = False
+    permittivity: complex = complex(70.0, -40.0)
+    explicit: bool = False
+    permittivity_real: Optional[float] = None
+    conductivity_s_m: Optional[float] = None
+    temperature_c: float = 20.0
+    salinity_psu: float = 35.0
+    polarization: str = "V"
+
+    @staticmethod
+    def image(point):
+        """Mirror image of ``point`` [..., 3] [m] in the sea plane z = 0."""
+        return np.asarray(point, float) * np.array([1.0, 1.0, -1.0])
+
+
+@dataclass(frozen=True)
+class BackendContext:
+    """Everything a backend is built from. ``radar``: :class:`shipsim.radar.radar.Radar`; ``scatterers``:
+    :class:`shipsim.ship.scatterers.ScattererSet` (body frame); ``sea``: :class:`SeaSurface`; ``scene``: Mitsuba
+    XML scene path or None; ``hull_mesh``: hull mesh path or None; ``options``: the backend's own typed options
+    (e.g. :class:`shipsim.config.Sionna`) or None; ``particulars``: ship particulars."""
+
+    radar: Any
+    scatterers: Any
+    sea: SeaSurface = field(default_factory=SeaSurface)
+    scene: Optional[str] = None
+    hull_mesh: Optional[str] = None
+    options: Any = None
+    particulars: Any = None
+
+
+@dataclass(frozen=True)
+class PoseBlock:
+    """Ship poses for a block of pulses. ``t`` [s] [P]; ``positions`` [m] and ``velocities`` [m/s] of the
+    scattering points, earth frame, [P, N, 3]; ``reference`` [m] and ``reference_velocity`` [m/s] of the ship's
+    reference point [P, 3]; ``rotation`` body-to-earth [P, 3, 3]."""
+
+    t: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    reference: np.ndarray
+    reference_velocity: np.ndarray
+    rotation: np.ndarray
+
+    @property
+    def num_pulses(self):
+        return self.positions.shape[0]
+
+
+@runtime_checkable
+class Backend(Protocol):
+    """A propagation backend: built once (``Backend(context)``), then :meth:`paths` per block of poses."""
+
+    #: registry name
+    name: str
+
+    def paths(self, block: PoseBlock):
+        """Paths of the block: :class:`shipsim.paths.PathTable` [num_pulses, num_paths], gains without the
+        aspect lobe and the below-sea mask (applied by :func:`apply_rules`)."""
+        ...
+
+
+def apply_rules(paths, block, scatterers, radar_position):
+    """The rules shared by every backend (module docstring), applied in place to ``paths``; returns it."""
+    rp = np.asarray(radar_position, float)
+    idx = np.asarray(paths.scatterer)
+    pos = block.positions[:, idx, :]
+    if scatterers.aspect_dependent:
+        vin = rp if paths.source_in is None else paths.source_in
+        vout = rp if paths.source_out is None else paths.source_out
+        f = scatterers.aspect_factor(block.rotation, pos, vin, vout, idx)
+        paths.gain = paths.gain * f
+    below = pos[..., 2] < 0.0
+    if below.any():
+        paths.gain = np.where(below, 0.0, paths.gain)
+    paths.doppler = np.where(paths.gain != 0, paths.doppler, np.nan)
+    return paths

@@ -1,0 +1,309 @@
+"""Build stage: a validated :class:`shipsim.config.Scenario` -> the run's objects (the only code that reads it).
+
+:func:`plan` builds everything cheap (radar, sea spectrum, ship, scatterers, track, receive window, the sea surface
+for the backends) and estimates the work and memory of every large product, refusing past :data:`LIMITS` with the
+numbers. ``shipsim validate`` runs exactly this, so it refuses what ``shipsim run`` would, before the first pulse.
+:func:`build` adds what costs time: the motion model (the frozen random sea) and the backend.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..backends.base import BackendContext, SeaSurface
+from ..constants import C0, KNOT
+from ..errors import ConfigError
+
+#: limits of one run (docs/errors.md): bytes held in memory, motion component-samples, spectrogram cells
+LIMITS = {
+    "memory_bytes": 6 * 2**30,
+    "motion_components": 400_000,
+    "motion_component_samples": 2.0e11,
+    "rao_evaluations": 2.0e8,
+    "spectrogram_cells": 2.0e8,
+}
+#: pulses per block of path computation and echo synthesis (a fixed property of the run: results do not depend on
+#: the number of threads)
+BLOCK_PULSES = 1000
+#: random streams of a run, spawned in this order from SeedSequence(seed)
+STREAMS = ("motion", "noise", "mesh")
+
+
+def streams(seed):
+    """Named, independent random generators from the scenario seed (bit-reproducible)."""
+    ss = np.random.SeedSequence(int(seed))
+    return {name: np.random.Generator(np.random.PCG64(s)) for name, s in zip(STREAMS, ss.spawn(len(STREAMS)))}
+
+
+def _as_config_error(key, fn, *a, **k):
+    """Call a physics builder; a ValueError naming its own parameter becomes a ConfigError naming ``key``."""
+    try:
+        return fn(*a, **k)
+    except ConfigError:
+        raise
+    except ValueError as e:
+        raise ConfigError(f"{key}: {e}") from None
+
+
+def build_spectrum(sea):
+    """WaveSpectrum from the ``sea`` section (:class:`shipsim.config.Sea`)."""
+    from ..sea.seastate import sea_state
+    from ..sea.spectra import make_spectrum
+
+    if sea.hs_m is not None:
+        hs, tp_table = float(sea.hs_m), None
+    else:
+        st = sea_state(sea.sea_state)
+        hs, tp_table = st.hs, st.tp
+    if sea.spectrum == "ittc":
+        return _as_config_error("sea", make_spectrum, "ittc", hs)
+    tp = sea.tp_s if sea.tp_s is not None else tp_table
+    if tp is None:
+        raise ConfigError(f"sea.tp_s: sea state {sea.sea_state} has no tabulated period; give sea.tp_s")
+    return _as_config_error("sea", make_spectrum, sea.spectrum, hs, tp=tp, gamma=sea.gamma)
+
+
+def build_ship(ship):
+    """(ShipParticulars, RAO callable) from the ``ship`` section."""
+    from ..motion.rao import LCU_1610, ClosedFormRAO, load_rao_table
+
+    over = {"length": ship.length_m, "beam": ship.beam_m, "draught": ship.draught_m,
+            "block_coefficient": ship.block_coefficient, "gm": ship.gm_m, "roll_period": ship.roll_period_s,
+            "roll_damping": ship.roll_damping}
+    part = _as_config_error("ship", dataclasses.replace, LCU_1610, **{k: v for k, v in over.items() if v is not None})
+    rao = load_rao_table(ship.rao_table) if ship.rao_table else ClosedFormRAO(part)
+    return part, rao
+
+
+class SubmergedScatterersWarning(UserWarning):
+    """Scattering points below the calm waterline: they return nothing while under water."""
+
+
+def build_scatterers(ship, rng=None):
+    """The scatterer set of the ``ship`` section (mesh sampling seeded from ``rng``, the run's mesh stream)."""
+    from ..ship.scatterers import landing_craft_scatterers, load_scatterers
+
+    if ship.scatterers == "lcu1610":
+        return landing_craft_scatterers()
+    seed = int(rng.integers(2**31)) if rng is not None else 0
+    return load_scatterers(ship.scatterers, num_points=ship.num_points, seed=seed)
+
+
+def build_radar(r):
+    """:class:`shipsim.radar.radar.Radar` from the ``radar`` section (its pulse is checked here too)."""
+    from ..radar.radar import Radar, db_to_lin
+
+    radar = _as_config_error("radar", Radar, position=(0.0, 0.0, float(r.height_m)), carrier=float(r.carrier_hz),
+                             bandwidth=float(r.bandwidth_hz), prf=float(r.prf_hz), pulse_width=float(r.pulse_width_s),
+                             fs=float(r.sampling_rate_hz), peak_power=float(r.peak_power_w),
+                             gain=db_to_lin(r.antenna_gain_db), losses=db_to_lin(r.losses_db),
+                             noise_figure=db_to_lin(r.noise_figure_db), temperature=float(r.temperature_k),
+                             window=r.window, edge_fraction=float(r.pulse_edge_fraction),
+                             floor_db=float(r.sidelobe_floor_db))
+    _as_config_error("radar", lambda: radar.pulse.response_table)
+    return radar
+
+
+def build_sea_surface(sea, carrier):
+    """:class:`SeaSurface` of the ``sea`` section at the carrier [Hz]."""
+    from ..backends.image_method import sea_permittivity
+
+    eps = _as_config_error("sea", sea_permittivity, carrier, sea.permittivity, sea.conductivity_s_m,
+                           sea.temperature_c, sea.salinity_psu)
+    return SeaSurface(reflect=bool(sea.reflect), permittivity=eps, explicit=sea.permittivity is not None,
+                      permittivity_real=sea.permittivity, conductivity_s_m=sea.conductivity_s_m,
+                      temperature_c=sea.temperature_c, salinity_psu=sea.salinity_psu)
+
+
+@dataclass(frozen=True)
+class RangeWindow:
+    """The receive window: delay of bin 0 ``tau0`` [s], ``num_bins``, bin spacing ``spacing`` [m] (one-way);
+    ``ranges`` [m] [num_bins] one-way range of each bin."""
+
+    tau0: float
+    num_bins: int
+    spacing: float
+
+    @property
+    def ranges(self):
+        return self.tau0 * C0 / 2 + np.arange(self.num_bins) * self.spacing
+
+
+def receive_window(cfg, track, radar, scat, t):
+    """The receive window covering every scatterer over the run plus margins (or a fixed ``radar.range_window_m``
+    about the track's middle). Refuses a ship inside the blind range (pulse_width_s * c / 2)."""
+    rp = np.asarray(radar.position)
+    ends = track.mean_position(np.array([t[0], t[-1]]))
+    r_ends = np.linalg.norm(ends - rp[None, :], axis=1)
+    reach = float(np.max(np.linalg.norm(scat.positions, axis=1)))
+    margin = 10.0 + 4.0 * radar.range_resolution
+    if cfg.radar.range_window_m is not None:
+        mid = 0.5 * (r_ends.min() + r_ends.max())
+        lo, hi = mid - cfg.radar.range_window_m / 2, mid + cfg.radar.range_window_m / 2
+    else:
+        lo, hi = r_ends.min() - reach - margin, r_ends.max() + reach + margin
+    blind = radar.pulse_width * C0 / 2
+    if r_ends.min() - reach <= blind:
+        raise ConfigError(f"geometry.range_m: the ship (reaching {reach:.0f} m from its reference point) comes "
+                          f"within the radar's blind range {blind:.0f} m (radar.pulse_width_s * c / 2), got "
+                          f"{cfg.geometry.range_m:g}")
+    lo = max(lo, blind)
+    nb = int(math.ceil((hi - lo) / radar.bin_spacing)) + 1
+    return RangeWindow(2 * lo / C0, nb, radar.bin_spacing)
+
+
+@dataclass
+class Plan:
+    """What :func:`plan` built: the run's cheap objects, its cases and its estimates (``estimates``: dict of
+    bytes and counts; ``limits``: :data:`LIMITS`)."""
+
+    cfg: object
+    radar: object
+    spectrum: object
+    particulars: object
+    rao: object
+    scatterers: object
+    track: object
+    t: np.ndarray
+    window: RangeWindow
+    cases: list
+    sea: SeaSurface
+    streams: dict
+    backend_context: BackendContext
+    estimates: dict = field(default_factory=dict)
+    notices: list = field(default_factory=list)
+
+    @property
+    def num_pulses(self):
+        return self.t.size
+
+    @property
+    def dofs(self):
+        """Union of the cases' DOFs, in DOFS order."""
+        from ..choices import DOFS
+
+        return tuple(d for d in DOFS if any(d in c[1] for c in self.cases))
+
+
+def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections):
+    """Work and memory of a run [bytes, counts] (docs/errors.md)."""
+    pr = cfg.processing
+    length = min(pr.spectrogram_length, npulses)
+    hop = min(pr.spectrogram_hop, length)
+    nfft = max(pr.spectrogram_nfft or length, length)
+    frames = max(1, (npulses - length) // hop + 1)
+    ncomp = cfg.motion.num_frequencies * ndirections
+    est = {
+        "echo_bytes": npulses * nb * 16 * ncases,
+        "noise_bytes": npulses * nb * 16 if cfg.radar.noise else 0,
+        "doppler_bytes": npulses * nscat * 8 * ncases,
+        "motion_bytes": npulses * 6 * 8 * 2 * ncases,
+        "raw_bytes": npulses * (nb + num_samples_pulse) * 16 * ncases if cfg.outputs.raw_iq else 0,
+        "spectrogram_cells": frames * nfft * ncases * (nb if pr.range_bins == "incoherent" else 1),
+        "range_doppler_bytes": (min(pr.cpi_pulses, npulses) * nb * 24 * ncases if cfg.outputs.range_doppler
+                                else 0),
+        "motion_components": ncomp,
+        "motion_component_samples": float(ncomp) * npulses * ncases * 3,
+        "rao_evaluations": float(ndirections) * 20001 * 2,
+    }
+    est["memory_bytes"] = (est["echo_bytes"] + est["noise_bytes"] + est["doppler_bytes"] + est["motion_bytes"]
+                           + est["raw_bytes"] + est["spectrogram_cells"] * 8 + est["range_doppler_bytes"])
+    return est
+
+
+def check_limits(est, npulses, nb, nscat, ncases):
+    """Refuse a run past :data:`LIMITS`, naming the key to change and the numbers."""
+    gib = 2**30
+    if est["memory_bytes"] > LIMITS["memory_bytes"]:
+        raise ConfigError(f"duration_s: the run needs about {est['memory_bytes'] / gib:.1f} GiB "
+                          f"({npulses} pulses x {nb} range bins x {nscat} scatterers x {ncases} cases, raw IQ, "
+                          f"spectrograms), above the limit {LIMITS['memory_bytes'] / gib:.0f} GiB; shorten the run, "
+                          "the range window or the products")
+    if est["motion_components"] > LIMITS["motion_components"]:
+        raise ConfigError(f"motion.num_frequencies: {est['motion_components']} wave components (num_frequencies x "
+                          f"sea.num_directions), above the limit {LIMITS['motion_components']}")
+    if est["motion_component_samples"] > LIMITS["motion_component_samples"]:
+        raise ConfigError(f"motion.num_frequencies: {est['motion_component_samples']:.3g} component-samples of "
+                          f"motion synthesis ({est['motion_components']} components x {npulses} pulses x {ncases} "
+                          f"cases x 3), above the limit {LIMITS['motion_component_samples']:.3g} (about "
+                          f"{LIMITS['motion_component_samples'] / 1.5e9 / 60:.0f} min)")
+    if est["rao_evaluations"] > LIMITS["rao_evaluations"]:
+        raise ConfigError(f"sea.num_directions: {est['rao_evaluations']:.3g} RAO evaluations, above the limit "
+                          f"{LIMITS['rao_evaluations']:.3g}")
+    if est["spectrogram_cells"] > LIMITS["spectrogram_cells"]:
+        raise ConfigError(f"processing.spectrogram_hop: the spectrograms have {est['spectrogram_cells']:.3g} cells "
+                          f"(frames x spectrogram_nfft x cases), above the limit {LIMITS['spectrogram_cells']:.3g}; "
+                          "raise spectrogram_hop or lower spectrogram_nfft")
+
+
+def plan(cfg):
+    """Build the cheap objects of a run and check its limits (see the module docstring). Returns :class:`Plan`."""
+    from ..sea.spreading import direction_bins
+    from ..ship.kinematics import ShipTrack
+
+    rngs = streams(cfg.seed)
+    radar = build_radar(cfg.radar)
+    spectrum = build_spectrum(cfg.sea)
+    part, rao = build_ship(cfg.ship)
+    notices = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scat = build_scatterers(cfg.ship, rngs["mesh"])
+    notices += [str(w.message) for w in caught]
+    below = int(np.count_nonzero(scat.positions[:, 2] < 0))
+    if below and not any("below" in n for n in notices):
+        notices.append(f"ship.scatterers: {below} of {len(scat)} scattering points are below the calm waterline "
+                       "(body z < 0); they return nothing while submerged")
+    if cfg.ship.hull_mesh is not None and not __import__("os").path.isfile(cfg.ship.hull_mesh):
+        raise ConfigError(f"ship.hull_mesh: {cfg.ship.hull_mesh}: file not found")
+    if cfg.scene is not None and not __import__("os").path.isfile(cfg.scene):
+        raise ConfigError(f"scene: {cfg.scene}: scene file not found")
+    speed = cfg.ship.speed_kn * KNOT
+    course = math.radians(cfg.course_deg)
+    track = ShipTrack((float(cfg.geometry.range_m), 0.0, 0.0), course, speed)
+    npulses = cfg.num_pulses
+    t = np.arange(npulses) / radar.prf
+    window = receive_window(cfg, track, radar, scat, t)
+    rb = cfg.processing.range_bins
+    if isinstance(rb, int) and not (0 <= rb < window.num_bins):
+        raise ConfigError(f"processing.range_bins: bin {rb} outside the window of {window.num_bins} bins")
+    cases = cfg.run_cases
+    ndir = direction_bins(math.radians(cfg.sea.heading_deg), cfg.sea.spreading, cfg.sea.spreading_s,
+                          cfg.sea.num_directions)[0].size
+    est = estimate(cfg, npulses, window.num_bins, len(scat), len(cases), radar.pulse.num_samples, ndir)
+    check_limits(est, npulses, window.num_bins, len(scat), len(cases))
+    sea = build_sea_surface(cfg.sea, radar.carrier)
+    ctx = BackendContext(radar=radar, scatterers=scat, sea=sea, scene=cfg.scene, hull_mesh=cfg.ship.hull_mesh,
+                         options=getattr(cfg, cfg.backend, None), particulars=part)
+    from ..backends import registry
+
+    cls = _as_config_error("backend", registry.get, cfg.backend)
+    check = getattr(cls, "check", None)
+    if check is not None:
+        check(ctx)
+    return Plan(cfg, radar, spectrum, part, rao, scat, track, t, window, cases, sea, rngs, ctx, est, notices)
+
+
+def build_motion(p):
+    """The frozen random sea seen by the ship: :class:`shipsim.motion.synthesis.MotionModel` for every DOF any
+    case uses (one model; each case enables its own DOFs)."""
+    from ..motion.synthesis import synthesize_motion
+
+    cfg = p.cfg
+    return _as_config_error("motion", synthesize_motion, p.spectrum, p.rao, cfg.ship.speed_kn * KNOT,
+                            math.radians(cfg.sea.heading_deg), dofs=p.dofs,
+                            num_frequencies=cfg.motion.num_frequencies, spreading=cfg.sea.spreading,
+                            spreading_s=cfg.sea.spreading_s, num_directions=cfg.sea.num_directions,
+                            rng=p.streams["motion"])
+
+
+def build_backend(p):
+    """The run's backend, built once (the registry's class, from the plan's :class:`BackendContext`)."""
+    from ..backends import registry
+
+    return registry.get(p.cfg.backend)(p.backend_context)

@@ -1,0 +1,81 @@
+"""Process stage: a case's echoes -> products (spectrogram, range-Doppler map, metrics).
+
+Each product is a function of the case's slow-time data and the run's parameters; :data:`PRODUCTS` lists them in
+the order they run, so a new product (ISAR image, cadence-velocity diagram) is one function added here.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..choices import DOFS
+
+
+def stft_parameters(proc, npulses):
+    """(length, hop, nfft) of the spectrogram, clipped to a short record."""
+    length = min(proc.spectrogram_length, npulses)
+    hop = min(proc.spectrogram_hop, length)
+    nfft = max(proc.spectrogram_nfft or length, length)
+    return length, hop, nfft
+
+
+def spectrogram_product(p, case):
+    """Micro-Doppler spectrogram of the case (:func:`shipsim.radar.processing.spectrogram`)."""
+    from ..radar.processing import spectrogram
+
+    proc = p.cfg.processing
+    length, hop, nfft = stft_parameters(proc, p.num_pulses)
+    rb = proc.range_bins
+    if rb == "incoherent":
+        return spectrogram(None, p.radar.prf, proc.spectrogram_window, length, hop, nfft, incoherent=case["echo"])
+    return spectrogram(case["slow_time"], p.radar.prf, proc.spectrogram_window, length, hop, nfft)
+
+
+def range_doppler_product(p, case):
+    """Range-Doppler map of the first coherent interval, or None."""
+    from ..radar.processing import range_doppler
+
+    if not p.cfg.outputs.range_doppler or p.num_pulses < 2:
+        return None
+    return range_doppler(case["first_cpi"], p.radar.prf)
+
+
+def metrics_product(p, case):
+    """Micro-Doppler measures (analytic and from the spectrogram) and the motion's standard deviations."""
+    from ..radar import processing
+
+    met = processing.doppler_metrics(case["doppler"], p.scatterers.rcs)
+    sg = case["spectrogram"]
+    spread = getattr(processing, "spectrogram_spread", None)
+    if spread is not None:
+        met["spectrogram_extent_20db_hz"] = float(spread(sg, 20.0)) if sg.t.size else 0.0
+    else:
+        met["spectrogram_extent_20db_hz"] = float(np.median(sg.extent(20.0))) if sg.t.size else 0.0
+    disp = case["series"].displacement
+    for j, d in enumerate(DOFS):
+        met[f"std_{d}"] = float(np.std(disp[j]))
+    return met
+
+
+#: products in the order they are computed: name -> function(plan, case dict) -> value
+PRODUCTS = {"spectrogram": spectrogram_product, "rd": range_doppler_product, "metrics": metrics_product}
+
+
+def alias_message(p, name, met):
+    """The aliasing warning of a case, or None."""
+    if met["max_abs_hz"] <= p.radar.prf / 2:
+        return None
+    return (f"case {name!r}: micro-Doppler reaches {met['max_abs_hz']:.1f} Hz, beyond +-PRF/2 = "
+            f"{p.radar.prf / 2:.1f} Hz: the spectrogram aliases (raise radar.prf_hz"
+            f"{'' if p.cfg.processing.motion_compensation else ' or enable processing.motion_compensation'})")
+
+
+def reference_snr_db(p):
+    """SNR [dB] of the strongest-RCS scatterer at the starting range, from the radar equation; and its index."""
+    from .simulate import reference_track
+
+    ref_len, _ = reference_track(p)
+    i_ref = int(np.argmax(p.scatterers.rcs))
+    return float(10 * math.log10(p.radar.compressed_snr(p.scatterers.rcs[i_ref], ref_len[0] / 2))), i_ref

@@ -1,0 +1,132 @@
+"""Simulate stage: poses -> paths -> echoes, a generator over blocks of pulses.
+
+For each case (its DOFs enabled on the run's one motion model), :func:`simulate` evaluates the motion, then for each
+block of :data:`shipsim.pipeline.build.BLOCK_PULSES` pulses: the scatterers' poses, the backend's paths, the rules
+shared by every backend, window culling, echo synthesis (compressed, or raw IQ and matched filter when asked), noise
+(from the run's ``noise`` stream, block by block) and the bulk motion compensation. It yields one
+:class:`EchoBlock` per block; what to keep of it is the consumer's choice (``shipsim.pipeline.run`` keeps the echoes in
+memory or streams them to the result file). A clutter source or another echo term is a further step here.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..backends.base import PoseBlock, apply_rules
+from ..constants import C0
+from .build import BLOCK_PULSES
+
+
+@dataclass
+class EchoBlock:
+    """One block of one case. ``case`` index; ``sl`` slice of the pulses; ``echo`` [b, num_bins] complex
+    [sqrt(W)] (motion-compensated when the run asks for it); ``raw`` [b, num_bins + N_p - 1] or None;
+    ``doppler`` analytic micro-Doppler of the direct paths [b, num_scatterers] [Hz] (NaN where not visible; bulk
+    Doppler removed with motion compensation); ``paths_dropped`` path columns culled in this block."""
+
+    case: int
+    sl: slice
+    echo: np.ndarray
+    raw: np.ndarray | None
+    doppler: np.ndarray
+    paths_dropped: int
+
+
+@dataclass
+class CaseMotion:
+    """A case's motion series (:class:`shipsim.motion.synthesis.MotionSeries`), yielded before its blocks."""
+
+    case: int
+    series: object
+
+
+def _with_dofs(model, dofs):
+    if hasattr(model, "with_dofs"):
+        return model.with_dofs(dofs)
+    import dataclasses
+
+    from ..choices import DOFS
+
+    return dataclasses.replace(model, enabled=tuple(d for d in DOFS if d in dofs), info=dict(model.info))
+
+
+def reference_track(p):
+    """Two-way length of the mean-track reference point [m] [P] and its bulk Doppler [Hz] [P]."""
+    rp = np.asarray(p.radar.position)
+    mp = p.track.mean_position(p.t)
+    ref_len = 2 * np.linalg.norm(mp - rp[None, :], axis=1)
+    u_ref = (mp - rp[None, :]) / (ref_len[:, None] / 2)
+    f_bulk = -(2 / p.radar.wavelength) * (u_ref @ p.track.velocity)
+    return ref_len, f_bulk
+
+
+def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=None):
+    """Generator of :class:`CaseMotion` and :class:`EchoBlock` for the plan ``p`` (see the module docstring).
+
+    ``timings``: optional dict accumulating 'motion', 'paths', 'echo' [s]; ``progress``: optional callable
+    ``progress(pulses_done_increment)``, called within blocks for slow backends."""
+    from ..radar.echo import compressed_noise, compressed_noise_fast, raw_then_compress, synthesize_compressed
+    from ..radar.processing import motion_compensate
+    from ..ship.kinematics import scatterer_states
+
+    timings = timings if timings is not None else {}
+    for k in ("motion", "paths", "echo"):
+        timings.setdefault(k, 0.0)
+    radar, win, scat, t = p.radar, p.window, p.scatterers, p.t
+    nb, tau0 = win.num_bins, win.tau0
+    npulses = t.size
+    mocomp = p.cfg.processing.motion_compensation
+    ref_len, f_bulk = reference_track(p)
+    m_half = radar.pulse.response_table[1]
+    noise_on = p.cfg.radar.noise
+    rng = p.streams["noise"]
+    step = BLOCK_PULSES
+    for ci, (_name, dofs) in enumerate(p.cases):
+        c0 = time.perf_counter()
+        series = _with_dofs(motion_model, dofs).synthesize(t)
+        timings["motion"] += time.perf_counter() - c0
+        yield CaseMotion(ci, series)
+        for s in range(0, npulses, step):
+            sl = slice(s, min(npulses, s + step))
+            c0 = time.perf_counter()
+            pos, vel, ref, vref, R = scatterer_states(p.track, series, scat.positions, sl)
+            block = PoseBlock(t[sl], pos, vel, ref, vref, R)
+            paths = apply_rules(backend.paths(block), block, scat, radar.position)
+            direct = paths.kind == 0
+            dop = np.full((pos.shape[0], len(scat)), np.nan)
+            dop[:, paths.scatterer[direct]] = paths.doppler[:, direct]
+            # cull what cannot reach the receive window (below the sea: gain 0; outside the window)
+            d = (paths.length / C0 - tau0) * radar.fs
+            outside = (d < -m_half) | (d > nb - 1 + m_half)
+            if outside.any():
+                paths.gain = np.where(outside, 0.0, paths.gain)
+            keep = np.any(paths.gain != 0, axis=0)
+            dropped = int(np.count_nonzero(~keep))
+            if not keep.all():
+                paths = paths.select(keep)
+            c1 = time.perf_counter()
+            amp = paths.gain * radar.amplitude_factor
+            b = sl.stop - sl.start
+            raw = None
+            if raw_iq:
+                echo, raw = raw_then_compress(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb)
+            else:
+                echo = synthesize_compressed(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb)
+            if noise_on:
+                if raw_iq:  # raw IQ asked for: noise in the raw domain, filtered with the echoes
+                    noise_c, noise_raw = compressed_noise(rng, b, nb, radar.pulse, radar.noise_power)
+                    raw += noise_raw
+                else:
+                    noise_c = compressed_noise_fast(rng, b, nb, radar.pulse, radar.noise_power)
+                echo += noise_c
+            if mocomp:
+                echo = motion_compensate(echo, ref_len[sl], radar.wavelength)
+                dop -= f_bulk[sl, None]
+            timings["paths"] += c1 - c0
+            timings["echo"] += time.perf_counter() - c1
+            if progress is not None:
+                progress(b)
+            yield EchoBlock(ci, sl, echo, raw, dop, dropped)
