@@ -219,6 +219,10 @@ def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections):
 def check_limits(est, npulses, nb, nscat, ncases):
     """Refuse a run past :data:`LIMITS`, naming the key to change and the numbers."""
     gib = 2**30
+    if est["spectrogram_cells"] > LIMITS["spectrogram_cells"]:
+        raise ConfigError(f"processing.spectrogram_hop: the spectrograms have {est['spectrogram_cells']:.3g} cells "
+                          f"(frames x spectrogram_nfft x cases), above the limit {LIMITS['spectrogram_cells']:.3g}; "
+                          "raise spectrogram_hop or lower spectrogram_nfft")
     if est["memory_bytes"] > LIMITS["memory_bytes"]:
         raise ConfigError(f"duration_s: the run needs about {est['memory_bytes'] / gib:.1f} GiB "
                           f"({npulses} pulses x {nb} range bins x {nscat} scatterers x {ncases} cases, raw IQ, "
@@ -235,10 +239,7 @@ def check_limits(est, npulses, nb, nscat, ncases):
     if est["rao_evaluations"] > LIMITS["rao_evaluations"]:
         raise ConfigError(f"sea.num_directions: {est['rao_evaluations']:.3g} RAO evaluations, above the limit "
                           f"{LIMITS['rao_evaluations']:.3g}")
-    if est["spectrogram_cells"] > LIMITS["spectrogram_cells"]:
-        raise ConfigError(f"processing.spectrogram_hop: the spectrograms have {est['spectrogram_cells']:.3g} cells "
-                          f"(frames x spectrogram_nfft x cases), above the limit {LIMITS['spectrogram_cells']:.3g}; "
-                          "raise spectrogram_hop or lower spectrogram_nfft")
+
 
 
 def plan(cfg):

@@ -1,0 +1,281 @@
+"""The stages and seams: typed config, validate == run's checks, the backend registry and protocol, the shared
+rules, one analytic case through every backend, the retrace scheduler without Sionna, progress, package data."""
+
+import math
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from helpers import quick_config
+from shipsim import config, scenario
+from shipsim.backends import registry
+from shipsim.backends.base import Backend, BackendContext, PoseBlock, SeaSurface, apply_rules
+from shipsim.backends.retrace import RetracePolicy, trace_plan, visibility_classes
+from shipsim.cli import main
+from shipsim.errors import ConfigError
+
+ROOT = Path(__file__).resolve().parents[1]
+SMALL = {"duration_s": 0.4, "motion": {"num_frequencies": 30}, "radar": {"noise": False},
+         "processing": {"spectrogram_length": 32, "spectrogram_hop": 8, "spectrogram_nfft": 64},
+         "outputs": {"figures": False}}
+
+
+def _write(tmp_path, text, name="s.yaml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("text,msg", [
+    ("geometry: {range_m: 500}\n", "geometry.range_m: the ship (reaching 21 m from its reference point) comes "
+                                   "within the radar's blind range 1499 m"),
+    ("duration_s: 3600\nradar: {prf_hz: 1000}\n", "duration_s: the run needs about"),
+    ("motion: {num_frequencies: 20000}\nsea: {spreading: cos2s, num_directions: 181}\n",
+     "motion.num_frequencies: 3620000 wave components"),
+    ("processing: {spectrogram_hop: 1, spectrogram_length: 64, spectrogram_nfft: 1048576}\nduration_s: 60\n",
+     "processing.spectrogram_hop: the spectrograms have"),
+    ("name: ../../escaped\n", "name: must be a plain file name"),
+    ("name: /abs/dir/x\n", "name: must be a plain file name"),
+    ("radar: {carrier_hz: 40.0e6}\n", "radar.carrier_hz: must be above half the LFM bandwidth"),
+    ("seed: 18446744073709551616\n", "seed: must be in [0, 9223372036854775807]"),
+    ("duration_s: 1.0e308\n", "pulses, above the limit 5000000 (duration_s * prf_hz)"),
+    ("ship: {hull_mesh: nope.ply}\n", "nope.ply: file not found"),
+    ("duration_s: 1\nduration_s: 2\n", "duplicate key 'duration_s' (first on line 1)"),
+])
+def test_validate_refuses_what_run_refuses(tmp_path, capsys, text, msg):
+    p = _write(tmp_path, text)
+    assert main(["validate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert msg in err and err.count("\n") == 1 and "Traceback" not in err
+    assert main(["run", str(p), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    assert msg in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()  # refused before any output
+
+
+def test_override_revalidates_and_config_is_immutable():
+    cfg = quick_config(SMALL)
+    c2 = cfg.override({"sea.heading_deg": 90, "seed": 3})
+    assert (c2.sea.heading_deg, c2.seed, cfg.sea.heading_deg, cfg.seed) == (90, 3, 45.0, 0)
+    with pytest.raises(ConfigError, match=r"^radar.prf_hz: must be > 0, got -1$"):
+        cfg.override({"radar.prf_hz": -1})
+    with pytest.raises(Exception):
+        cfg.seed = 5  # frozen
+    # hs_m given: sea_state is cleared, and an override keeps the user's choice
+    c3 = config.validate({"sea": {"hs_m": 2.0}})
+    assert c3.sea.sea_state is None and c3.override(seed=1).sea.hs_m == 2.0
+
+
+def test_deprecated_aspect_key_is_the_course():
+    a = config.validate({"geometry": {"aspect_deg": 30}})
+    b = config.validate({"geometry": {"course_deg": 30}})
+    assert a.course_deg == b.course_deg == 30
+    with pytest.raises(ConfigError, match="not both"):
+        config.validate({"geometry": {"aspect_deg": 30, "course_deg": 30}})
+
+
+def test_configuration_reference_is_up_to_date():
+    assert (ROOT / "docs" / "configuration.md").read_text() == config.reference_markdown(), \
+        "docs/configuration.md is stale: regenerate with 'shipsim config --reference > docs/configuration.md'"
+
+
+def test_config_defaults_round_trip(capsys):
+    import yaml
+
+    assert main(["config", "--defaults"]) == 0
+    d = yaml.safe_load(capsys.readouterr().out)
+    assert config.validate(d).to_dict() == config.validate({}).to_dict()
+
+
+# -- one analytic case through every backend -----------------------------------------------------------------
+def _one_point_block(z=3.0, R=5000.0, h=20.0):
+    pos = np.array([[[R, 0.0, z]]])
+    return PoseBlock(np.zeros(1), pos, np.zeros_like(pos), pos[:, 0], np.zeros((1, 3)), np.eye(3)[None])
+
+
+def _context(backend, reflect):
+    from shipsim.pipeline.build import build_radar
+    from shipsim.ship.scatterers import ScattererSet
+
+    cfg = config.validate({"backend": backend, "sea": {"reflect": reflect}})
+    radar = build_radar(cfg.radar)
+    scat = ScattererSet(np.array([[0.0, 0.0, 3.0]]), np.array([1.0]))
+    from shipsim.pipeline.build import build_sea_surface
+
+    return BackendContext(radar, scat, build_sea_surface(cfg.sea, radar.carrier), options=cfg.sionna), radar
+
+
+def _available(name):
+    if name != "sionna":
+        return True
+    try:
+        from shipsim.rt.llvm import init_mitsuba
+
+        init_mitsuba()
+        import sionna.rt  # noqa: F401
+        return True
+    except Exception:  # noqa: BLE001
+        return False
+
+
+@pytest.mark.parametrize("name", registry.names())
+@pytest.mark.parametrize("reflect", [False, True])
+def test_point_above_flat_sea_every_backend(name, reflect):
+    """A unit-RCS point 3 m above a flat sea at 5 km: the direct path is the radar equation
+    lambda sqrt(sigma) / ((4 pi)^1.5 R^2) at length 2R; with a reflecting sea, backends that model multipath add
+    the image paths of lengths d1 + d2 and 2 d2 (d2 to the radar's image) with Fresnel gains."""
+    if not _available(name):
+        pytest.skip("Sionna RT not installed")
+    from shipsim.sea.water import fresnel_reflection
+
+    ctx, radar = _context(name, reflect)
+    be = registry.get(name)(ctx)
+    assert isinstance(be, Backend)
+    blk = _one_point_block()
+    pt = apply_rules(be.paths(blk), blk, ctx.scatterers, radar.position)
+    lam = radar.wavelength
+    d1 = math.dist((5000, 0, 3), (0, 0, 20))
+    d2 = math.dist((5000, 0, 3), (0, 0, -20))
+    k = lam / (4 * math.pi) ** 1.5
+    direct = pt.kind == 0
+    assert np.count_nonzero(direct) == 1
+    assert pt.length[0, direct][0] == pytest.approx(2 * d1, abs=1e-9)
+    assert abs(pt.gain[0, direct][0]) == pytest.approx(k / d1**2, rel=1e-4)
+    multipath = reflect and name != "free_space"
+    assert np.count_nonzero(pt.gain[0, ~direct]) == (3 if multipath else 0)
+    if multipath:
+        gam = complex(fresnel_reflection(ctx.sea.permittivity, math.asin(23 / d2), "V"))
+        want = {1: (d1 + d2, k * gam / (d1 * d2)), 2: (d1 + d2, k * gam / (d1 * d2)), 3: (2 * d2, k * gam**2 / d2**2)}
+        for kind, (length, g) in want.items():
+            col = pt.kind == kind
+            assert pt.length[0, col][0] == pytest.approx(length, abs=1e-3)
+            assert abs(pt.gain[0, col][0]) == pytest.approx(abs(g), rel=0.012)
+    # the shared rule: below the sea, nothing
+    low = _one_point_block(z=-0.5)
+    q = apply_rules(be.paths(low), low, ctx.scatterers, radar.position)
+    assert np.all(q.gain == 0) and np.all(np.isnan(q.doppler))
+
+
+@pytest.mark.parametrize("name", registry.names())
+def test_end_to_end_through_the_orchestrator(name):
+    if not _available(name):
+        pytest.skip("Sionna RT not installed")
+    ticks = []
+    res = scenario.run(quick_config(SMALL, backend=name, duration_s=0.2, sea={"reflect": True}),
+                       progress=lambda done, total, msg="": ticks.append((done, total)))
+    c = res.cases[0]
+    assert c.echo.shape == (100, res.info["num_range_bins"]) and np.all(np.isfinite(c.echo))
+    assert np.abs(c.echo).max() > 0
+    assert ticks[-1] == (100, 100) and res.info["backend"] == name
+
+
+# -- adding a backend (docs/architecture.md) -----------------------------------------------------------------
+class HalfGainBackend:
+    """Free space at half the amplitude (-6 dB): the docs/architecture.md example."""
+
+    name = "half_gain"
+
+    def __init__(self, context):
+        from shipsim.backends.free_space import FreeSpaceBackend
+
+        self.inner = FreeSpaceBackend(context)
+
+    def paths(self, block):
+        pt = self.inner.paths(block)
+        pt.gain = 0.5 * pt.gain
+        return pt
+
+
+def test_adding_a_backend_is_one_class_and_one_registration():
+    registry.register("half_gain", HalfGainBackend)
+    try:
+        a = scenario.run(quick_config(SMALL, backend="free_space"))
+        b = scenario.run(quick_config(SMALL, backend="half_gain"))
+        np.testing.assert_allclose(b.cases[0].echo, 0.5 * a.cases[0].echo, rtol=1e-12, atol=0)
+        with pytest.raises(ValueError, match="already registered"):
+            registry.register("half_gain", HalfGainBackend)
+    finally:
+        registry.unregister("half_gain")
+    with pytest.raises(ConfigError, match=r"backend: must be one of \['free_space', 'image_method', 'sionna'\]"):
+        quick_config(SMALL, backend="half_gain")
+
+
+# -- the retrace scheduler, without a ray tracer -------------------------------------------------------------
+def _rot(angles):
+    from shipsim.ship.kinematics import rotation_matrices
+
+    return rotation_matrices(np.asarray(angles), np.zeros(len(angles)), np.zeros(len(angles)))
+
+
+def test_trace_plan_modes():
+    n = 50
+    ref = np.zeros((n, 3))
+    R = _rot(np.zeros(n))
+    assert trace_plan(RetracePolicy("every"), ref, R).all()
+    fixed = trace_plan(RetracePolicy("fixed", every=10), ref, R)
+    assert list(np.nonzero(fixed)[0]) == [0, 10, 20, 30, 40, 49]
+    # adaptive: a still ship is traced at the ends and every max_interval pulses
+    still = trace_plan(RetracePolicy("adaptive", max_interval=20), ref, R)
+    assert list(np.nonzero(still)[0]) == [0, 20, 40, 49]
+    # a steady roll of 0.3 deg per pulse against a 1 deg threshold: every 4th pulse (1.2 deg > 1 deg)
+    roll = trace_plan(RetracePolicy("adaptive", angle=math.radians(1.0)), ref, _rot(np.radians(0.3) * np.arange(n)))
+    assert list(np.nonzero(roll)[0])[:4] == [0, 4, 8, 12]
+    # a translation of 0.5 m per pulse against 2 m: every 5th pulse
+    ref2 = np.zeros((n, 3))
+    ref2[:, 0] = 0.5 * np.arange(n)
+    tr = trace_plan(RetracePolicy("adaptive", translation=2.0), ref2, R)
+    assert list(np.nonzero(tr)[0])[:3] == [0, 5, 10]
+
+
+def test_visibility_class_change_triggers_a_trace():
+    n = 10
+    ref = np.tile([5000.0, 0, 0], (n, 1))
+    R = _rot(np.zeros(n))
+    z = np.where(np.arange(n) < 6, 1.0, -1.0)  # the point dips under water at pulse 6
+    pos = ref[:, None, :] + np.stack([np.full(n, 30.0), np.zeros(n), z], 1)[:, None, :]
+    cls = visibility_classes(pos, ref, R, (0, 0, 20.0), np.zeros(3), np.array([20.0, 5.0, 3.0]), 0.5)
+    assert list(cls[:, 0]) == [2] * 6 + [0] * 4
+    plan = trace_plan(RetracePolicy("adaptive"), ref, R, cls)
+    assert list(np.nonzero(plan)[0]) == [0, 6, 9]
+
+
+# -- no shared state ------------------------------------------------------------------------------------------
+def test_two_runs_in_threads_equal_serial():
+    cfg = quick_config(SMALL, cases=[{"name": "a", "dofs": ["roll"]}, {"name": "b", "dofs": ["pitch", "heave"]}])
+    ref = scenario.run(cfg)
+    out = [None, None]
+
+    def go(i):
+        out[i] = scenario.run(cfg)
+    th = [threading.Thread(target=go, args=(i,)) for i in range(2)]
+    [t.start() for t in th]
+    [t.join() for t in th]
+    for r in out:
+        for c, c0 in zip(r.cases, ref.cases):
+            np.testing.assert_array_equal(c.echo, c0.echo)
+
+
+# -- package data ---------------------------------------------------------------------------------------------
+def test_packaged_data_equals_the_repository_copies():
+    from shipsim.resources import data_dir
+
+    for sub in ("scenes", "configs"):
+        top = sorted(p.relative_to(ROOT / sub) for p in (ROOT / sub).rglob("*") if p.is_file())
+        pkg = sorted(p.relative_to(data_dir() / sub) for p in (data_dir() / sub).rglob("*") if p.is_file())
+        assert top == pkg, sub
+        for rel in top:
+            assert (ROOT / sub / rel).read_bytes() == (data_dir() / sub / rel).read_bytes(), f"{sub}/{rel}"
+
+
+def test_example_names_and_scene_key(tmp_path):
+    from shipsim.resources import example_path, scene_path
+
+    assert config.load(example_path("default")).name == "default"
+    with pytest.raises(ConfigError, match="no such example scenario"):
+        example_path("nope")
+    p = _write(tmp_path, "scene: my_scene.xml\n", "userscene.yaml")
+    cfg = config.load(p)
+    assert cfg.scene == str(tmp_path / "my_scene.xml") and cfg.name == "userscene"
+    assert main(["validate", str(p)]) == 2  # the scene file does not exist
+    assert scene_path().is_file()
