@@ -204,3 +204,46 @@ def test_parallel_synthesis_is_bit_identical_to_serial():
     finally:
         numba.set_num_threads(n0)
     assert np.array_equal(a, b) and np.array_equal(ra, rb)
+
+
+_SYNTH_TWICE = """
+import json, sys
+import numpy as np
+from shipsim.radar.echo import _kernels, raw_then_compress, synthesize_compressed
+from shipsim.radar.waveform import LFMPulse
+pulse = LFMPulse(20e6, 2e-6, 24e6, "hann")
+L = 2 * (5000 + np.linspace(-5, 5, 12).reshape(4, 3))
+amp = np.ones((4, 3), complex)
+synthesize_compressed(L, amp, 0.1, 24e6, 2 * 4990 / 3e8, pulse, 40)
+raw_then_compress(L, amp, 0.1, 24e6, 2 * 4990 / 3e8, pulse, 40)
+print(json.dumps({k.py_func.__name__: [len(k.stats.cache_hits), len(k.stats.cache_misses)] for k in _kernels()}))
+"""
+
+
+def test_numba_kernels_load_from_the_disk_cache_in_a_second_process(tmp_path):
+    """A second process must load both echo kernels from numba's on-disk cache (no recompilation, no new file).
+    Regression: kernels defined as closures were keyed on their closure cells, which held a dispatcher whose
+    pickle carries a per-process UUID, so every process missed the cache and wrote one more .nbc file."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
+    env["NUMBA_CACHE_DIR"] = str(tmp_path / "numba")
+    env["PYTHONPATH"] = str(root)
+
+    def run():
+        r = subprocess.run([sys.executable, "-c", _SYNTH_TWICE], capture_output=True, text=True, env=env, cwd=root)
+        assert r.returncode == 0, r.stderr
+        files = sorted(p.name for p in (tmp_path / "numba").rglob("*") if p.suffix in (".nbi", ".nbc"))
+        return json.loads(r.stdout.strip().splitlines()[-1]), files
+
+    first, files1 = run()
+    assert first == {"compressed": [0, 1], "raw": [0, 1]}  # fresh cache: each compiled once
+    assert sum(f.endswith(".nbc") for f in files1) == 2
+    second, files2 = run()
+    assert second == {"compressed": [1, 0], "raw": [1, 0]}
+    assert files2 == files1

@@ -15,86 +15,16 @@ Both are compiled with numba (imported when first used) and loop over pulses and
 from __future__ import annotations
 
 import math
-from functools import lru_cache
 
 import numpy as np
 
 
-@lru_cache(maxsize=None)
 def _kernels():
-    import numba as nb
+    """The compiled kernels (compressed, raw) from :mod:`shipsim.radar._kernels`, imported on first use so that
+    ``import shipsim`` does not import numba."""
+    from . import _kernels as k
 
-    @nb.njit(cache=True, inline="always")
-    def propagated(a, length, inv_lambda):
-        """a exp(-j 2 pi L / lambda), the phase from the float64 length modulo one wavelength."""
-        cyc = length * inv_lambda
-        cyc -= math.floor(cyc)
-        ph = -2.0 * math.pi * cyc
-        return a * complex(math.cos(ph), math.sin(ph))
-
-    @nb.njit(cache=True, fastmath=True, parallel=True)
-    def compressed(length, amp, inv_lambda, fs_over_c, d0, table2, m_half, os_, nbins, out):
-        # table2[r, q] = T(r / os - M + q): for a fixed fractional offset the bins are contiguous in q.
-        # Pulses are independent (each writes its own row), so they run in parallel threads with results
-        # identical to a serial loop.
-        npul, npath = length.shape
-        nq = table2.shape[1]
-        for p in nb.prange(npul):
-            for i in range(npath):
-                a = amp[p, i]
-                if a == 0:
-                    continue
-                a = propagated(a, length[p, i], inv_lambda)
-                d = length[p, i] * fs_over_c - d0  # delay in samples from bin 0
-                mlo = int(math.ceil(d - m_half))
-                s = (mlo - d + m_half) * os_
-                r = int(math.floor(s))
-                if r >= os_:
-                    r = os_ - 1
-                f = s - r
-                a0 = a * (1.0 - f)
-                a1 = a * f
-                q0 = 0
-                if mlo < 0:
-                    q0 = -mlo
-                q1 = nq
-                if mlo + q1 > nbins:
-                    q1 = nbins - mlo
-                for q in range(q0, q1):
-                    out[p, mlo + q] += a0 * table2[r, q] + a1 * table2[r + 1, q]
-        return out
-
-    @nb.njit(cache=True, fastmath=False, parallel=True)
-    def raw(length, amp, inv_lambda, fs_over_c, d0, half_n, edge, chirp_dt2, nraw, out):
-        # out[p, k]: raw sample k at delay (d0 + k) / fs; pulse of 2 half_n + 1 samples centred on the delay
-        npul, npath = length.shape
-        half = half_n + 0.5
-        for p in nb.prange(npul):
-            for i in range(npath):
-                a = amp[p, i]
-                if a == 0:
-                    continue
-                a = propagated(a, length[p, i], inv_lambda)
-                d = length[p, i] * fs_over_c - d0
-                lo = int(math.ceil(d - half))
-                hi = int(math.floor(d + half))
-                if lo < 0:
-                    lo = 0
-                if hi > nraw - 1:
-                    hi = nraw - 1
-                for k in range(lo, hi + 1):
-                    x = k - d
-                    ax = abs(x) / half
-                    if ax >= 1.0:
-                        continue
-                    e = 1.0
-                    if edge > 0 and ax > 1.0 - edge:
-                        e = 0.5 * (1.0 + math.cos(math.pi * (ax - (1.0 - edge)) / edge))
-                    q = math.pi * chirp_dt2 * x * x
-                    out[p, k] += a * e * complex(math.cos(q), math.sin(q))
-        return out
-
-    return compressed, raw
+    return k.compressed, k.raw
 
 
 def synthesize_compressed(length, amp, wavelength, fs, tau0, pulse, nbins, out=None):
