@@ -247,3 +247,47 @@ def test_numba_kernels_load_from_the_disk_cache_in_a_second_process(tmp_path):
     second, files2 = run()
     assert second == {"compressed": [1, 0], "raw": [1, 0]}
     assert files2 == files1
+
+
+def test_noise_autocorrelation_truncates_at_the_given_floor_and_caches_on_values():
+    from shipsim.radar.echo import noise_autocorrelation
+
+    pulse = LFMPulse(20e6, 2e-6, 24e6, "hann")
+    ref = pulse.reference
+    # independent: r[k] = sum_j ref[j + k] conj(ref[j]) by direct correlation, all lags
+    full = np.array([np.sum(ref[k:] * np.conj(ref[:ref.size - k])) for k in range(ref.size)])
+    assert full[0] == pytest.approx(1.0, abs=1e-12)
+    lengths = {}
+    for floor in (1e-1, 1e-3, 1e-6, 1e-1):  # the repeat must not return the 1e-6 entry
+        r = noise_autocorrelation(pulse, floor)
+        last = np.nonzero(np.abs(full) >= floor)[0].max()
+        assert r.size == last + 1, floor
+        np.testing.assert_allclose(r, full[: r.size], atol=1e-12)
+        lengths[floor] = r.size
+    assert lengths[1e-1] < lengths[1e-3] < lengths[1e-6]
+    # default floor is the pulse's synthesis floor
+    assert noise_autocorrelation(pulse).size == np.nonzero(np.abs(full) >= 10 ** (pulse.floor_db / 20))[0].max() + 1
+    # key on values: an equal pulse shares the entry, a different pulse does not
+    assert noise_autocorrelation(LFMPulse(20e6, 2e-6, 24e6, "hann"), 1e-3) is noise_autocorrelation(pulse, 1e-3)
+    other = LFMPulse(20e6, 2e-6, 24e6, "rect")
+    assert not np.array_equal(noise_autocorrelation(other, 1e-3), noise_autocorrelation(pulse, 1e-3))
+    for bad in (0.0, 1.0, -1e-3, float("nan")):
+        with pytest.raises(ValueError, match="floor"):
+            noise_autocorrelation(pulse, bad)
+
+
+def test_table2_relayout_and_value_keyed_cache():
+    from shipsim.radar.echo import _table2
+
+    pulse = LFMPulse(20e6, 2e-6, 24e6, "hann", oversample=16)
+    t2, m, os_ = _table2(pulse)
+    table, m0, os0 = pulse.response_table
+    assert (m, os_) == (m0, os0) and t2.shape == (os_ + 1, 2 * m + 1)
+    # row r, column q is the table at x = r / os - M + q, i.e. table index r + q os (0 past the end)
+    for r in (0, 1, os_ // 2, os_):
+        for q in (0, 1, m, 2 * m):
+            j = r + q * os_
+            assert t2[r, q] == (table[j] if j < table.size else 0.0)
+    assert _table2(LFMPulse(20e6, 2e-6, 24e6, "hann", oversample=16))[0] is t2  # equal pulse: cached entry
+    t2b = _table2(LFMPulse(20e6, 2e-6, 24e6, "taylor", oversample=16))[0]
+    assert t2b is not t2 and not np.array_equal(t2b, t2)

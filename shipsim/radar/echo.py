@@ -14,6 +14,7 @@ Both are compiled with numba (imported when first used) and loop over pulses and
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -46,22 +47,29 @@ def synthesize_compressed(length, amp, wavelength, fs, tau0, pulse, nbins, out=N
                       int(nbins), out)
 
 
+def _pulse_key(pulse):
+    """Cache key of a pulse: its type and parameter values (not ``id()``, which a later pulse may reuse)."""
+    return (type(pulse).__qualname__,) + tuple(getattr(pulse, f.name) for f in dataclasses.fields(pulse))
+
+
+#: pulse parameters -> (table2, M, os)
 _TABLE2 = {}
 
 
 def _table2(pulse):
-    """Re-layout of the response table: [os + 1, 2M + 1] with row r holding T(r / os - M + q), 0 off the table."""
-    key = id(pulse)
+    """Re-layout of the response table: [os + 1, 2M + 1] complex with row r holding T(r / os - M + q), 0 off the
+    table; returns (table2, M [samples], os [-]). Cached on the pulse's parameter values."""
+    key = _pulse_key(pulse)
     hit = _TABLE2.get(key)
-    if hit is not None and hit[0] is pulse:
-        return hit[1]
+    if hit is not None:
+        return hit
     table, m, os_ = pulse.response_table
     r = np.arange(os_ + 1)[:, None]
     q = np.arange(2 * m + 1)[None, :]
     j = r + q * os_
     t2 = np.where(j < table.size, table[np.minimum(j, table.size - 1)], 0.0).astype(np.complex128)
     res = (np.ascontiguousarray(t2), m, os_)
-    _TABLE2[key] = (pulse, res)
+    _TABLE2[key] = res
     return res
 
 
@@ -99,19 +107,25 @@ def compressed_noise(rng, num_pulses, nbins, pulse, power):
     return pulse.compress(w, axis=-1)[:, half_n:half_n + nbins], w
 
 
+#: (pulse parameters, floor) -> autocorrelation (read-only)
 _ACF = {}
 
 
 def noise_autocorrelation(pulse, floor=None):
-    """Autocorrelation of matched-filtered unit white noise, r[k] = sum_j ref[j + k] conj(ref[j]) for k = 0..K,
-    truncated where |r| < ``floor`` (default: the pulse's synthesis floor, 10^(floor_db/20); r[0] = 1: the filter
-    has unit energy)."""
+    """Autocorrelation of matched-filtered unit white noise, r[k] = sum_j ref[j + k] conj(ref[j]) for k = 0..K
+    [-] shape [K + 1], truncated after the last lag K with |r[K]| >= ``floor`` (default: the pulse's synthesis
+    floor, 10^(floor_db/20)); r[0] = 1 (the filter has unit energy), so ``floor`` must be in (0, 1).
+
+    Cached on the pulse's parameter values and ``floor``; the returned array is read-only."""
     if floor is None:
         floor = 10 ** (pulse.floor_db / 20)
-    key = id(pulse)
+    floor = float(floor)
+    if not (0.0 < floor < 1.0):
+        raise ValueError(f"floor: must be in (0, 1) (r[0] = 1), got {floor!r}")
+    key = (_pulse_key(pulse), floor)
     hit = _ACF.get(key)
-    if hit is not None and hit[0] is pulse:
-        return hit[1]
+    if hit is not None:
+        return hit
     ref = pulse.reference
     n = ref.size
     nfft = 1 << int(math.ceil(math.log2(2 * n)))
@@ -119,7 +133,8 @@ def noise_autocorrelation(pulse, floor=None):
     r = np.fft.ifft(np.abs(s) ** 2)[:n]
     big = np.nonzero(np.abs(r) >= floor)[0]
     r = r[: big.max() + 1].copy()
-    _ACF[key] = (pulse, r)
+    r.flags.writeable = False
+    _ACF[key] = r
     return r
 
 
