@@ -104,3 +104,166 @@ def test_aspect_dependent_rcs_law(tmp_path):
     bad.write_text("x_m,y_m,z_m,rcs_m2,lobe_exponent\n0,0,3,4,2\n")
     with pytest.raises(ConfigError, match="lobe_exponent needs columns nx, ny, nz; missing 'nx'"):
         load_scatterers(bad)
+
+
+def _refused(path, match):
+    """read_mesh refuses ``path`` with a one-line ConfigError naming the file and matching ``match``."""
+    with pytest.raises(ConfigError, match=match) as e:
+        read_mesh(path)
+    msg = str(e.value)
+    assert "\n" not in msg and str(path) in msg, msg
+    return msg
+
+
+def _short_id(v):
+    """Test ids: the expected-message pattern, not the file text."""
+    if isinstance(v, str):
+        return v[:50] if "\n" not in v else "file"
+    return None
+
+
+_OBJ_V6 = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\n"
+
+
+def test_obj_relative_indices_count_back_from_the_last_vertex_read(tmp_path):
+    p = tmp_path / "rel.obj"
+    p.write_text(_OBJ_V6 + "f -4 -3 -2 -1\n")
+    v, f = read_mesh(p)
+    np.testing.assert_array_equal(f, [[2, 3, 4], [2, 4, 5]])  # vertices 3..6 (1-based)
+    # relative to the vertices defined *so far*, and mixed with absolute and v/t/n forms
+    p.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nf -3/1 -2//1 -1/1/1\nv 0 1 0\nv 5 5 5\nf 1 -3 -2\n")
+    v, f = read_mesh(p)
+    np.testing.assert_array_equal(f, [[0, 1, 2], [0, 2, 3]])
+    # the same mesh written with absolute indices reads the same
+    p.write_text(_OBJ_V6 + "f -4 -3 -2 -1\n")
+    q = tmp_path / "abs.obj"
+    q.write_text(_OBJ_V6 + "f 3 4 5 6\n")
+    np.testing.assert_array_equal(read_mesh(q)[1], read_mesh(p)[1])
+
+
+@pytest.mark.parametrize("text, line, match", [
+    (_OBJ_V6 + "f 0 1 2\n", 7, "index 0 is invalid"),
+    (_OBJ_V6 + "f 1 2 3\nf -7 -1 -2\n", 8, "relative vertex index -7 reaches before the first vertex"),
+    ("v 0 0 0\nf -1 -2 -3\nv 1 0 0\nv 0 1 0\n", 2, "relative vertex index -2"),
+    (_OBJ_V6 + "f 1 2 7\n", 7, "vertex index 7 out of range: the file has 6 vertices"),
+    ("v 0 0 0\nv 1 2\nv 0 1 0\nf 1 2 3\n", 2, "vertex needs 3 coordinates"),
+    ("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", 2, "must be finite"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", 4, "face needs at least 3 vertices"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 a 3\n", 4, "bad face line"),
+], ids=_short_id)
+def test_obj_bad_indices_and_vertices_are_refused_naming_the_line(tmp_path, text, line, match):
+    p = tmp_path / "bad.obj"
+    p.write_text(text)
+    assert f"bad.obj:{line}:" in _refused(p, match)
+
+
+def test_obj_without_faces_is_refused(tmp_path):
+    p = tmp_path / "nof.obj"
+    p.write_text(_OBJ_V6)
+    _refused(p, "no faces")
+    p.write_text("# empty\n")
+    _refused(p, "no vertices")
+
+
+_PLY_HEAD = "ply\nformat ascii 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\nproperty float z\n" \
+            "element face {nf}\nproperty list uchar int vertex_indices\nend_header\n"
+_SQ = "0 0 0\n1 0 0\n1 1 0\n0 1 0\n"
+
+
+def _ascii_ply(tmp_path, body, nv=4, nf=1, head=None, name="m.ply"):
+    p = tmp_path / name
+    p.write_text((head or _PLY_HEAD).format(nv=nv, nf=nf) + body)
+    return p
+
+
+def _binary_ply(tmp_path, verts, faces, name="b.ply", count_type="u1"):
+    """Binary little-endian PLY with float32 x, y, z and per-face lists of any lengths (int32 indices)."""
+    ct = {"u1": "uchar", "i4": "int"}[count_type]
+    head = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(verts)}\nproperty float x\n"
+            f"property float y\nproperty float z\nelement face {len(faces)}\nproperty list {ct} int vertex_indices\n"
+            "end_header\n")
+    body = np.asarray(verts, "<f4").tobytes()
+    for fc in faces:
+        body += np.array([len(fc)], "<" + count_type).tobytes() + np.asarray(fc, "<i4").tobytes()
+    p = tmp_path / name
+    p.write_bytes(head.encode() + body)
+    return p
+
+
+def test_ply_polygons_extra_properties_and_mixed_list_lengths(tmp_path):
+    # ASCII quad + triangle, with an extra scalar face property after the list and an extra element
+    head = ("ply\nformat ascii 1.0\ncomment made by hand\nelement vertex {nv}\nproperty double x\nproperty double y\n"
+            "property double z\nproperty uchar red\nelement face {nf}\nproperty list uchar int vertex_indices\n"
+            "property int flags\nelement edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n")
+    p = _ascii_ply(tmp_path, "0 0 0 1\n1 0 0 2\n1 1 0 3\n0 1 0 4\n0 0 1 5\n4 0 1 2 3 7\n3 0 1 4 9\n0 1\n",
+                   nv=5, nf=2, head=head)
+    v, f = read_mesh(p)
+    np.testing.assert_array_equal(v[4], [0, 0, 1])
+    np.testing.assert_array_equal(f, [[0, 1, 2], [0, 2, 3], [0, 1, 4]])
+    # binary: mixed list lengths go through the row-by-row reader, equal lengths through the fast path
+    verts = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1]]
+    for faces, count_type in (([[0, 1, 2, 3], [0, 1, 4]], "u1"), ([[0, 1, 2], [0, 1, 4]], "i4")):
+        v, f = read_mesh(_binary_ply(tmp_path, verts, faces, count_type=count_type))
+        np.testing.assert_allclose(v, verts)
+        expect = [[fc[0], fc[k], fc[k + 1]] for fc in faces for k in range(1, len(fc) - 1)]
+        np.testing.assert_array_equal(f, expect)
+
+
+@pytest.mark.parametrize("body, nv, nf, match", [
+    (_SQ + "3 0 1 -1\n", 4, 1, r"element 'face' row 0: vertex index -1 out of range \[0, 4\)"),
+    (_SQ + "3 0 1 2\n3 0 2 4\n", 4, 2, r"element 'face' row 1: vertex index 4 out of range"),
+    (_SQ + "3 0 1 2.5\n", 4, 1, r"row 0: vertex indices must be integers"),
+    (_SQ + "3 0 1\n", 4, 1, r"truncated PLY body: the file ends in element 'face' row 0"),
+    ("0 0 0\n1 0 0\n1 1\n", 4, 1, r"truncated PLY body: element 'vertex' needs 4 rows"),
+    ("0 0 0\n1 nan 0\n1 1 0\n0 1 0\n3 0 1 2\n", 4, 1, r"element 'vertex' row 1: coordinates must be finite"),
+    ("0 0 0\n1 0 0\ninf 1 0\n0 1 0\n3 0 1 2\n", 4, 1, r"element 'vertex' row 2: coordinates must be finite"),
+    ("0 0 0\n1 x 0\n1 1 0\n0 1 0\n3 0 1 2\n", 4, 1, r"element 'vertex' row 1: expected numbers, got '1 x 0'"),
+    (_SQ + "2 0 1\n", 4, 1, r"row 0: a face needs at least 3 vertices"),
+    (_SQ, 4, 0, r"no faces"),
+], ids=_short_id)
+def test_ply_bad_ascii_bodies_are_refused_naming_the_element(tmp_path, body, nv, nf, match):
+    _refused(_ascii_ply(tmp_path, body, nv, nf), match)
+
+
+@pytest.mark.parametrize("head, match", [
+    ("ply\nformat ascii 1.0\nelement vertex abc\nproperty float x\nend_header\n",
+     r"header line 3: element 'vertex' count must be an integer >= 0, got 'abc'"),
+    ("ply\nformat ascii 1.0\nelement vertex -2\nproperty float x\nend_header\n", r"count must be an integer >= 0"),
+    ("ply\nformat ascii 1.0\nelement vertex 1\nproperty flaot x\nend_header\n",
+     r"header line 4: unknown PLY property type 'flaot'"),
+    ("ply\nformat ascii 1.0\nelement face 1\nproperty list uchar integer vertex_indices\nend_header\n",
+     r"unknown PLY property type 'integer'"),
+    ("ply\nformat ascii 1.0\nelement face 1\nproperty list float int vertex_indices\nend_header\n",
+     r"list count type must be an integer type"),
+    ("ply\nformat ascii 1.0\nproperty float x\nend_header\n", r"property before any element"),
+    ("ply\nformat ascii 1.0\nelement vertex 1\nproperty float\nend_header\n", r"expected 'property <type> <name>'"),
+    ("ply\nelement vertex 1\nproperty float x\nend_header\n", r"no 'format' line"),
+    ("ply\nformat binary_big_endian 1.0\nelement vertex 0\nend_header\n", r"unsupported PLY format"),
+    ("ply\nformat ascii 1.0\nelemnt vertex 1\nend_header\n", r"unknown PLY header line 'elemnt vertex 1'"),
+    ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nelement face 1\n"
+     "property list uchar int vertex_indices\nend_header\n0 0\n1 0\n0 1\n3 0 1 2\n",
+     r"needs 3 coordinates x, y, z; missing \['z'\]"),
+    ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+     "0 0 0\n1 0 0\n0 1 0\n", r"PLY has no face element"),
+    ("plyfoo\nformat ascii 1.0\nend_header\n", r"first line must be 'ply'"),
+    ("ply\nformat ascii 1.0\nelement vertex 1\n", r"not a PLY file"),
+], ids=_short_id)
+def test_ply_bad_headers_are_refused_in_one_line(tmp_path, head, match):
+    p = tmp_path / "h.ply"
+    p.write_text(head)
+    _refused(p, match)
+
+
+def test_ply_bad_binary_bodies_are_refused(tmp_path):
+    verts = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+    _refused(_binary_ply(tmp_path, verts, [[0, 1, -1]]), r"row 0: vertex index -1 out of range \[0, 4\)")
+    _refused(_binary_ply(tmp_path, verts, [[0, 1, 2], [0, 2, 3, 9]]), r"row 1: vertex index 9 out of range")
+    _refused(_binary_ply(tmp_path, [[0, 0, 0], [np.nan, 0, 0], [0, 1, 0]], [[0, 1, 2]]),
+             r"element 'vertex' row 1: coordinates must be finite")
+    p = _binary_ply(tmp_path, verts, [[0, 1, 2], [0, 2, 3]])
+    full = p.read_bytes()
+    p.write_bytes(full[:-3])  # cut inside the last face
+    _refused(p, r"truncated PLY body: the file ends in element 'face' row 1")
+    p.write_bytes(full[:full.index(b"end_header\n") + 11 + 20])  # cut inside the vertices
+    _refused(p, r"truncated PLY body: element 'vertex' needs 4 rows of 12 bytes, the file ends in row 1")
+    _refused(_binary_ply(tmp_path, verts, []), r"no faces")
