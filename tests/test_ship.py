@@ -6,7 +6,7 @@ import pytest
 from shipsim.errors import ConfigError
 from shipsim.ship.hull import landing_craft_hull
 from shipsim.ship.mesh import read_mesh, write_ply
-from shipsim.ship.scatterers import landing_craft_scatterers, load_scatterers, sample_mesh
+from shipsim.ship.scatterers import SubmergedScatterersWarning, landing_craft_scatterers, load_scatterers, sample_mesh
 
 
 def test_builtin_landing_craft():
@@ -50,11 +50,13 @@ def test_mesh_roundtrip_and_sampling(tmp_path):
     v2, f2 = read_mesh(p)
     np.testing.assert_allclose(v2, v, atol=1e-5)
     np.testing.assert_array_equal(f2, f)
-    s = load_scatterers(p, num_points=500, seed=3)
+    with pytest.warns(SubmergedScatterersWarning):  # the hull mesh reaches down to the keel
+        s = load_scatterers(p, num_points=500, seed=3)
     assert len(s) == 500
     # samples lie inside the mesh's bounding box, area-weighted and seeded
     assert np.all(s.positions >= v2.min(0) - 1e-9) and np.all(s.positions <= v2.max(0) + 1e-9)
-    s2 = load_scatterers(p, num_points=500, seed=3)
+    with pytest.warns(SubmergedScatterersWarning):
+        s2 = load_scatterers(p, num_points=500, seed=3)
     np.testing.assert_array_equal(s.positions, s2.positions)
     # outward normals: the box volume by the divergence theorem is positive
     tri = v[f]
@@ -267,3 +269,54 @@ def test_ply_bad_binary_bodies_are_refused(tmp_path):
     p.write_bytes(full[:full.index(b"end_header\n") + 11 + 20])  # cut inside the vertices
     _refused(p, r"truncated PLY body: element 'vertex' needs 4 rows of 12 bytes, the file ends in row 1")
     _refused(_binary_ply(tmp_path, verts, []), r"no faces")
+
+
+def _submerged_warnings(fn, *a, **kw):
+    """Call fn, return (result, [messages of the SubmergedScatterersWarnings it emitted])."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        out = fn(*a, **kw)
+    msgs = [str(w.message) for w in rec if issubclass(w.category, SubmergedScatterersWarning)]
+    return out, msgs
+
+
+def test_scatterers_below_the_waterline_are_reported_once(tmp_path):
+    import math
+
+    from shipsim.backends.free_space import free_space_paths
+    from shipsim.ship.hull import box
+
+    assert issubclass(SubmergedScatterersWarning, UserWarning)
+    c = tmp_path / "sub.csv"
+    c.write_text("x_m,y_m,z_m,rcs_m2\n0,0,-0.5,1\n1,0,2,1\n2,0,-3,1\n3,0,0,1\n")  # z = 0 is at, not below
+    s, msgs = _submerged_warnings(load_scatterers, c)
+    assert msgs == [f"{c}: 2 of 4 scatterers are below the waterline (body z < 0 m); "
+                    "they return nothing while submerged"]
+    # the claim holds: at rest (earth z = body z) exactly those two give no direct return
+    pos = s.positions[None] + np.array([1000.0, 0, 0])
+    paths = free_space_paths(np.zeros(1), pos, np.zeros_like(pos), s.rcs, (0.0, 0.0, 10.0), 0.1)
+    np.testing.assert_array_equal(paths.gain[0] == 0, [True, False, True, False])
+    y = tmp_path / "sub.yaml"
+    y.write_text("scatterers:\n  - {x_m: 0, y_m: 0, z_m: -1, rcs_m2: 1}\n  - {x_m: 0, y_m: 0, z_m: 1, rcs_m2: 1}\n")
+    assert _submerged_warnings(load_scatterers, y)[1] == [f"{y}: 1 of 2 scatterers are below the waterline "
+                                                          "(body z < 0 m); they return nothing while submerged"]
+    # mesh sampling: a box from z = -1 to z = 3; the count stated is the count sampled below z = 0, and it is
+    # close to the submerged share of the area: (bottom 16 + four sides of 4 m x 1 m) / total 96 m^2
+    v, f = box((-2.0, -2.0, -1.0), (2.0, 2.0, 3.0))
+    sm, msgs = _submerged_warnings(sample_mesh, v, f, 4000, seed=2, source="box")
+    n_below = int(np.sum(sm.positions[:, 2] < 0))
+    assert msgs == [f"box: {n_below} of 4000 scatterers are below the waterline (body z < 0 m); "
+                    "they return nothing while submerged"]
+    share = (16.0 + 4 * 4.0 * 1.0) / (2 * 16.0 + 4 * 16.0)  # (bottom + submerged sides) / total area
+    assert abs(n_below / 4000 - share) < 4 * math.sqrt(share * (1 - share) / 4000)
+    # a mesh file gives one warning (not one from sampling and one from loading)
+    p = tmp_path / "box.ply"
+    write_ply(p, v, f)
+    _, msgs = _submerged_warnings(load_scatterers, p, num_points=300, seed=1)
+    assert len(msgs) == 1 and msgs[0].startswith(f"{p}: ") and " of 300 scatterers" in msgs[0]
+    # nothing below: no warning
+    assert _submerged_warnings(landing_craft_scatterers)[1] == []
+    v2, f2 = box((-2.0, -2.0, 0.0), (2.0, 2.0, 3.0))
+    assert _submerged_warnings(sample_mesh, v2, f2, 500, seed=0)[1] == []

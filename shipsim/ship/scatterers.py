@@ -10,12 +10,29 @@ coarse engineering value by feature type (plates and corners stronger than edges
 from __future__ import annotations
 
 import csv
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import ConfigError
+
+
+class SubmergedScatterersWarning(UserWarning):
+    """Some scatterers of a loaded or sampled set lie below the calm waterline (body z < 0)."""
+
+
+def warn_submerged(s, stacklevel=3):
+    """Warn (:class:`SubmergedScatterersWarning`, one line) when points of the :class:`ScattererSet` ``s`` lie
+    below the calm waterline (body z < 0 [m]): the backends give a point below the sea surface no return, so such
+    points are silent while submerged. Returns the number of such points."""
+    n = int(np.count_nonzero(s.positions[:, 2] < 0.0))
+    if n:
+        warnings.warn(f"{s.source or 'scatterers'}: {n} of {len(s)} scatterers are below the waterline "
+                      "(body z < 0 m); they return nothing while submerged", SubmergedScatterersWarning,
+                      stacklevel=stacklevel)
+    return n
 
 
 @dataclass
@@ -133,15 +150,18 @@ def load_scatterers(path, num_points=None, rcs_total=None, seed=0):
     * YAML: ``scatterers: [{x_m, y_m, z_m, rcs_m2, label?}, ...]``
     * CSV: header ``x_m,y_m,z_m,rcs_m2[,label]``
     * PLY / OBJ triangle mesh: sampled with :func:`sample_mesh` (``num_points``, default 100).
-    Errors name the file and line.
+    Errors name the file and line. Points below the waterline (body z < 0) emit a
+    :class:`SubmergedScatterersWarning` (see :func:`warn_submerged`).
     """
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"{path}: scatterer file not found")
     try:
-        return _load(path, num_points, rcs_total, seed)
+        s = _load(path, num_points, rcs_total, seed)
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not a text file in UTF-8") from None
+    warn_submerged(s)
+    return s
 
 
 def _load(path, num_points, rcs_total, seed):
@@ -201,7 +221,7 @@ def _load(path, num_points, rcs_total, seed):
     if suf in (".ply", ".obj"):
         from .mesh import read_mesh
         v, f = read_mesh(path)
-        return sample_mesh(v, f, num_points or 100, rcs_total=rcs_total, seed=seed, source=str(path))
+        return _sample_mesh(v, f, num_points or 100, rcs_total, seed, str(path))
     raise ConfigError(f"{path}: unknown scatterer file type {suf!r} (expected .yaml, .csv, .ply or .obj)")
 
 
@@ -210,7 +230,14 @@ def sample_mesh(vertices, faces, num_points=100, rcs_total=None, seed=0, source=
 
     ``vertices`` [V, 3] [m], ``faces`` [F, 3] int. Each point gets RCS = rcs_total / num_points [m^2]
     (default: the mesh's total area / num_points, a crude 'unit reflectivity per square metre').
+    Points below the waterline (body z < 0) emit a :class:`SubmergedScatterersWarning`.
     """
+    out = _sample_mesh(vertices, faces, num_points, rcs_total, seed, source)
+    warn_submerged(out)
+    return out
+
+
+def _sample_mesh(vertices, faces, num_points, rcs_total, seed, source):
     v = np.asarray(vertices, dtype=float)
     f = np.asarray(faces, dtype=int)
     if num_points < 1:
