@@ -291,3 +291,110 @@ def test_table2_relayout_and_value_keyed_cache():
     assert _table2(LFMPulse(20e6, 2e-6, 24e6, "hann", oversample=16))[0] is t2  # equal pulse: cached entry
     t2b = _table2(LFMPulse(20e6, 2e-6, 24e6, "taylor", oversample=16))[0]
     assert t2b is not t2 and not np.array_equal(t2b, t2)
+
+
+def _rotating_point(prf, n, amp_hz, omega, f0=0.0):
+    """Slow-time signal [n] of a point whose Doppler is f0 + amp_hz sin(omega t) [Hz]: exp(j 2 pi int f dt)."""
+    t = np.arange(n) / prf
+    return np.exp(2j * math.pi * (f0 * t - amp_hz / omega * np.cos(omega * t)))
+
+
+@pytest.mark.parametrize("window", ["hann", "hamming", "blackman", "gaussian"])
+def test_spectrogram_spread_of_a_pure_tone_is_zero_and_of_two_tones_their_separation(window):
+    from shipsim.radar.processing import spectrogram_spread
+
+    prf, n = 200.0, 1600
+    t = np.arange(n) / prf
+    for f0 in (0.0, 13.3, -41.17, 0.39):
+        sg = spectrogram(np.exp(2j * math.pi * f0 * t), prf, window, 64, 4, 256)
+        for db in (20.0, 30.0):
+            assert 0.0 <= spectrogram_spread(sg, db) <= sg.resolution, (f0, db)
+        # two equal lines: the spread is their separation (not clipped, so a bias either way would show)
+        for df in (12.0, 37.5):
+            sg2 = spectrogram(np.exp(2j * math.pi * f0 * t) + np.exp(2j * math.pi * (f0 + df) * t), prf, window,
+                              64, 4, 256)
+            assert spectrogram_spread(sg2) == pytest.approx(df, abs=sg2.resolution), (f0, df)
+
+
+def test_spectrogram_spread_of_a_rotating_point_is_twice_the_doppler_amplitude():
+    from shipsim.radar.processing import spectrogram_spread
+
+    prf, n = 200.0, 1600
+    omega = 2 * math.pi * 0.25  # [rad/s]: two turns in the 8 s record
+    lam, radius = 0.1, 0.3  # [m]; radial speed r omega sin(omega t): f = (2 / lambda) r omega sin, A = 9.42 Hz
+    spreads = {}
+    for a_hz in (2 * radius * omega / lam, 15.0, 30.0):
+        sg = spectrogram(_rotating_point(prf, n, a_hz, omega, f0=3.0), prf, "hann", 64, 4, 256)
+        spreads[a_hz] = spectrogram_spread(sg)
+        assert spreads[a_hz] == pytest.approx(2 * a_hz, abs=2 * sg.resolution), a_hz
+        # the per-frame extent is the main lobe's width whatever A is: it cannot tell these cases apart
+        assert np.median(sg.extent()) < 2 * 11.0
+    assert spreads[30.0] - spreads[15.0] == pytest.approx(30.0, abs=2 * sg.resolution)
+
+
+def test_spectrogram_spread_sees_weak_micro_doppler_beside_a_strong_static_line():
+    """The motion-compensated case: a strong static return and a weaker moving point. The spread is 2 A whatever
+    the moving point's level within below_peak_db of the peak (its lobe is narrower at its own headroom than the
+    static line's at 20 dB; subtracting the full -20 dB width would read up to W_20 low)."""
+    from shipsim.radar.processing import spectrogram_spread, window_span
+
+    prf, n, omega = 200.0, 1600, 2 * math.pi * 0.25
+    for level_db in (-5.0, -10.0, -15.0):
+        for a_hz in (8.0, 20.0):
+            x = 1.0 + 10 ** (level_db / 20) * _rotating_point(prf, n, a_hz, omega)
+            sg = spectrogram(x, prf, "hann", 64, 4, 256)
+            assert spectrogram_spread(sg) == pytest.approx(2 * a_hz, abs=2 * sg.resolution), (level_db, a_hz)
+    # the correction matters here: the naive rule (outer span minus the -20 dB window span) is off by more
+    w20, w5 = window_span(sg.window, 20.0, prf), window_span(sg.window, 5.0, prf)
+    assert (w20 - w5) / 2 > 2 * sg.resolution
+    # above the moving point's level only the static line counts: the spread is ~0 (not 2 A = 40 Hz), within the
+    # few bins by which the moving point broadens the static line's max-hold where it sweeps through 0 Hz
+    assert spectrogram_spread(sg, below_peak_db=12.0) <= 3 * sg.resolution
+
+
+def test_spectrogram_spread_short_record_and_errors():
+    from shipsim.radar.processing import Spectrogram, spectrogram_spread
+
+    prf = 500.0
+    t = np.arange(40) / prf
+    sg = spectrogram(np.exp(2j * math.pi * 60.0 * t), prf, "hann", 128, 8, 256)  # one frame: unwindowed record
+    assert sg.t.size == 1 and np.array_equal(sg.window, np.ones(40))
+    assert 0.0 <= spectrogram_spread(sg, 10.0) <= sg.resolution
+    sg2 = spectrogram(np.exp(2j * math.pi * 60.0 * t) + np.exp(-2j * math.pi * 100.0 * t), prf, "hann", 128, 8, 256)
+    assert spectrogram_spread(sg2, 10.0) == pytest.approx(160.0, abs=sg2.resolution)
+    for bad in (0.0, -3.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="below_peak_db"):
+            spectrogram_spread(sg, bad)
+    bare = Spectrogram(sg.doppler, sg.t, sg.power, sg.resolution)
+    with pytest.raises(ValueError, match="window"):
+        spectrogram_spread(bare)
+    assert spectrogram_spread(bare, 10.0, window=np.ones(40)) == spectrogram_spread(sg, 10.0)
+    assert spectrogram_spread(Spectrogram(sg.doppler, sg.t, 0 * sg.power, sg.resolution, sg.window)) == 0.0
+
+
+def test_window_span_against_closed_forms():
+    from scipy.optimize import brentq
+
+    from scipy.signal import get_window
+
+    from shipsim.radar.processing import window_span
+
+    n, fs = 256, 1000.0
+    # -3 dB: the window's half-power width (waveform.window_broadening, an independent computation)
+    for name in ("rect", "hann", "hamming"):
+        w = np.ones(n) if name == "rect" else get_window(name, n, fftbins=False)
+        assert window_span(w, 10 * math.log10(2), fs) == pytest.approx(window_broadening(name, n) * fs / n,
+                                                                         rel=2e-3)
+    # rect main lobe: |sin(pi nu) / (n sin(pi nu / n))|^2 with nu = f n / fs; -10 dB is below no sidelobe (-13.3)
+    d = lambda nu: 20 * math.log10(abs(math.sin(math.pi * nu) / (n * math.sin(math.pi * nu / n)))) + 10.0
+    nu10 = brentq(d, 0.1, 0.99)
+    assert window_span(np.ones(n), 10.0, fs) == pytest.approx(2 * nu10 * fs / n, rel=1e-3)
+    # at -20 dB the rect span reaches out to the outer edge of the second sidelobe (-17.8 dB; the third is -20.8)
+    d20 = lambda nu: 20 * math.log10(abs(math.sin(math.pi * nu) / (n * math.sin(math.pi * nu / n)))) + 20.0
+    nu20 = brentq(d20, 2.5, 2.99)
+    assert window_span(np.ones(n), 20.0, fs) == pytest.approx(2 * nu20 * fs / n, rel=1e-3)
+    for kw, name in (({"below_peak_db": 0.0}, "below_peak_db"), ({"fs": -1.0}, "fs"),
+                     ({"window": np.zeros(8)}, "window"), ({"window": np.ones((2, 8))}, "window")):
+        args = dict(window=np.ones(8), below_peak_db=20.0, fs=fs) | kw
+        with pytest.raises(ValueError, match=name):
+            window_span(**args)
