@@ -3,7 +3,7 @@
 import math
 import tracemalloc
 import warnings
-from decimal import Decimal, getcontext
+from decimal import Decimal
 
 import numpy as np
 import pytest
@@ -101,24 +101,43 @@ def test_one_hour_record_memory_bounded_and_phase_accurate():
 
 @pytest.mark.parametrize("range_m", [50e3, 200e3])
 def test_long_range_float64_lengths(range_m):
-    getcontext().prec = 50
+    from decimal import localcontext
+
+    from helpers import sinusoidal_motion
+    from shipsim.backends.free_space import free_space_paths
+    from shipsim.radar._kernels import propagated
+    from shipsim.ship.kinematics import ShipTrack, scatterer_states
+    from shipsim.ship.scatterers import landing_craft_scatterers
+
     r = finite_run(cfg(geometry={"range_m": range_m}, radar={"noise": False}, duration_s=0.2))
     # the echo peaks where the exact range says
     c = r.cases[0]
     k = np.unravel_index(np.argmax(np.abs(c.echo)), c.echo.shape)
     assert abs(r.ranges[k[1]] - range_m) < 30.0
-    # float64 distance vs 50-digit decimal; float32 delay phase error is hopeless at this range
-    p = np.array([range_m + 0.123456789, 3.3, 7.7])
-    rp = np.array([0.0, 0.0, 20.0])
-    d64 = float(np.linalg.norm(p - rp))
-    dd = sum((Decimal(float(a)) - Decimal(float(b))) ** 2 for a, b in zip(p, rp)).sqrt()
+    # the backend's two-way lengths of a rolling, moving ship against a 50-digit decimal computation from the
+    # same float64 positions: float64 to a few ulp, so the carrier phase is right to << 1 mrad at this range
+    t = np.arange(4) * 0.37
+    body = landing_craft_scatterers().positions
+    pos, vel, *_ = scatterer_states(ShipTrack((range_m, 1234.5, 0.0), 0.7, 5.0),
+                                    sinusoidal_motion(t, 3, 0.1, 1.3), body)
+    radar = np.array([0.0, 0.0, 20.0])
     lam = C0 / 3e9
-    assert abs(Decimal(d64) - dd) < Decimal("1e-9")
-    ph32 = 2 * math.pi * abs(float(np.float32(2 * d64)) - 2 * d64) / lam
-    ph64 = 2 * math.pi * float(abs(Decimal(2 * d64) - 2 * dd)) / lam
-    assert ph64 < 1e-6
-    if range_m >= 200e3:
-        assert ph32 > 0.1  # float32 two-way length rounding alone is a large fraction of a cycle
+    paths = free_space_paths(t, pos, vel, np.ones(len(body)), radar, lam)
+    assert paths.length.dtype == np.float64
+    with localcontext() as ctx:
+        ctx.prec = 50
+        rad = [Decimal(float(x)) for x in radar]
+        exact_d = [[2 * sum((Decimal(float(a)) - b) ** 2 for a, b in zip(p, rad)).sqrt() for p in row] for row in pos]
+        exact = np.array([[float(x) for x in row] for row in exact_d])
+        cyc = [x / (Decimal(C0) / Decimal(3e9)) for x in exact_d[0]]  # L / lambda [cycles] of the first pulse
+        ph_exact = np.array([float(-2 * Decimal(math.pi) * (cy - int(cy))) for cy in cyc])
+    err = np.abs(paths.length - exact)
+    assert np.all(err <= 4 * np.spacing(exact)), err.max()
+    # the synthesis kernel's carrier phase exp(-j 2 pi L / lambda) from the float64 length, against the decimal
+    # phase of the exact length: the float64 product L / lambda keeps ~1e-9 cycle at 4e6 cycles
+    ph = np.array([np.angle(propagated(1.0 + 0j, L, 1.0 / lam)) for L in paths.length[0]])
+    dph = np.angle(np.exp(1j * (ph - ph_exact)))
+    assert np.max(np.abs(dph)) < 1e-6
 
 
 def test_micro_doppler_beyond_prf_warns():
