@@ -43,13 +43,12 @@ def test_jonswap_hs_exact(gamma):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         s = jonswap_spectrum(W, hs, tp, gamma)
-    assert abs(4 * math.sqrt(m0(s)) / hs - 1) < 1e-3 * 0.1 * 10  # 0.1 %
     assert abs(4 * math.sqrt(m0(s)) / hs - 1) < 1e-4
     assert W[np.argmax(s)] == pytest.approx(2 * math.pi / tp, abs=2e-3)
 
 
 def test_jonswap_gamma1_is_bretschneider():
-    np.testing.assert_allclose(jonswap_spectrum(W, 2.0, 8.0 * 0 + 7.0, 1.0), bretschneider_spectrum(W, 2.0, tp=7.0),
+    np.testing.assert_allclose(jonswap_spectrum(W, 2.0, 7.0, 1.0), bretschneider_spectrum(W, 2.0, tp=7.0),
                                rtol=1e-8, atol=1e-14)
 
 
