@@ -39,11 +39,13 @@ def test_prefers_environment_and_newest(tmp_path):
     assert find_libllvm({"DRJIT_LIBLLVM_PATH": str(given)}, [str(env)], []) == str(given)
 
 
+@pytest.mark.rt
 def test_real_environment_has_one():
     # the project's rt extra installs karellen-llvm-core; CI must find it
     assert find_libllvm()
 
 
+@pytest.mark.rt
 def test_drjit_imported_first_with_old_llvm_is_a_clear_error():
     import subprocess
     import sys
