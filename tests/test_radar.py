@@ -231,3 +231,197 @@ def test_bad_inputs_messages(call, msg):
         call()
     assert type(e.value) is ValueError and not isinstance(e.value, ConfigError)
     assert str(e.value) == msg and "\n" not in msg
+
+
+_SYNTH_TWICE = """
+import json, sys
+import numpy as np
+from shipsim.radar.echo import _kernels, raw_then_compress, synthesize_compressed
+from shipsim.radar.waveform import LFMPulse
+pulse = LFMPulse(20e6, 2e-6, 24e6, "hann")
+L = 2 * (5000 + np.linspace(-5, 5, 12).reshape(4, 3))
+amp = np.ones((4, 3), complex)
+synthesize_compressed(L, amp, 0.1, 24e6, 2 * 4990 / 3e8, pulse, 40)
+raw_then_compress(L, amp, 0.1, 24e6, 2 * 4990 / 3e8, pulse, 40)
+print(json.dumps({k.py_func.__name__: [len(k.stats.cache_hits), len(k.stats.cache_misses)] for k in _kernels()}))
+"""
+
+
+def test_numba_kernels_load_from_the_disk_cache_in_a_second_process(tmp_path):
+    """A second process must load both echo kernels from numba's on-disk cache (no recompilation, no new file).
+    Regression: kernels defined as closures were keyed on their closure cells, which held a dispatcher whose
+    pickle carries a per-process UUID, so every process missed the cache and wrote one more .nbc file."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
+    env["NUMBA_CACHE_DIR"] = str(tmp_path / "numba")
+    env["PYTHONPATH"] = str(root)
+
+    def run():
+        r = subprocess.run([sys.executable, "-c", _SYNTH_TWICE], capture_output=True, text=True, env=env, cwd=root)
+        assert r.returncode == 0, r.stderr
+        files = sorted(p.name for p in (tmp_path / "numba").rglob("*") if p.suffix in (".nbi", ".nbc"))
+        return json.loads(r.stdout.strip().splitlines()[-1]), files
+
+    first, files1 = run()
+    assert first == {"compressed": [0, 1], "raw": [0, 1]}  # fresh cache: each compiled once
+    assert sum(f.endswith(".nbc") for f in files1) == 2
+    second, files2 = run()
+    assert second == {"compressed": [1, 0], "raw": [1, 0]}
+    assert files2 == files1
+
+
+def test_noise_autocorrelation_truncates_at_the_given_floor_and_caches_on_values():
+    from shipsim.radar.echo import noise_autocorrelation
+
+    pulse = LFMPulse(20e6, 2e-6, 24e6, "hann")
+    ref = pulse.reference
+    # independent: r[k] = sum_j ref[j + k] conj(ref[j]) by direct correlation, all lags
+    full = np.array([np.sum(ref[k:] * np.conj(ref[:ref.size - k])) for k in range(ref.size)])
+    assert full[0] == pytest.approx(1.0, abs=1e-12)
+    lengths = {}
+    for floor in (1e-1, 1e-3, 1e-6, 1e-1):  # the repeat must not return the 1e-6 entry
+        r = noise_autocorrelation(pulse, floor)
+        last = np.nonzero(np.abs(full) >= floor)[0].max()
+        assert r.size == last + 1, floor
+        np.testing.assert_allclose(r, full[: r.size], atol=1e-12)
+        lengths[floor] = r.size
+    assert lengths[1e-1] < lengths[1e-3] < lengths[1e-6]
+    # default floor is the pulse's synthesis floor
+    assert noise_autocorrelation(pulse).size == np.nonzero(np.abs(full) >= 10 ** (pulse.floor_db / 20))[0].max() + 1
+    # key on values: an equal pulse shares the entry, a different pulse does not
+    assert noise_autocorrelation(LFMPulse(20e6, 2e-6, 24e6, "hann"), 1e-3) is noise_autocorrelation(pulse, 1e-3)
+    other = LFMPulse(20e6, 2e-6, 24e6, "rect")
+    assert not np.array_equal(noise_autocorrelation(other, 1e-3), noise_autocorrelation(pulse, 1e-3))
+    for bad in (0.0, 1.0, -1e-3, float("nan")):
+        with pytest.raises(ValueError, match="floor"):
+            noise_autocorrelation(pulse, bad)
+
+
+def test_table2_relayout_and_value_keyed_cache():
+    from shipsim.radar.echo import _table2
+
+    pulse = LFMPulse(20e6, 2e-6, 24e6, "hann", oversample=16)
+    t2, m, os_ = _table2(pulse)
+    table, m0, os0 = pulse.response_table
+    assert (m, os_) == (m0, os0) and t2.shape == (os_ + 1, 2 * m + 1)
+    # row r, column q is the table at x = r / os - M + q, i.e. table index r + q os (0 past the end)
+    for r in (0, 1, os_ // 2, os_):
+        for q in (0, 1, m, 2 * m):
+            j = r + q * os_
+            assert t2[r, q] == (table[j] if j < table.size else 0.0)
+    assert _table2(LFMPulse(20e6, 2e-6, 24e6, "hann", oversample=16))[0] is t2  # equal pulse: cached entry
+    t2b = _table2(LFMPulse(20e6, 2e-6, 24e6, "taylor", oversample=16))[0]
+    assert t2b is not t2 and not np.array_equal(t2b, t2)
+
+
+def _rotating_point(prf, n, amp_hz, omega, f0=0.0):
+    """Slow-time signal [n] of a point whose Doppler is f0 + amp_hz sin(omega t) [Hz]: exp(j 2 pi int f dt)."""
+    t = np.arange(n) / prf
+    return np.exp(2j * math.pi * (f0 * t - amp_hz / omega * np.cos(omega * t)))
+
+
+@pytest.mark.parametrize("window", ["hann", "hamming", "blackman", "gaussian"])
+def test_spectrogram_spread_of_a_pure_tone_is_zero_and_of_two_tones_their_separation(window):
+    from shipsim.radar.processing import spectrogram_spread
+
+    prf, n = 200.0, 1600
+    t = np.arange(n) / prf
+    for f0 in (0.0, 13.3, -41.17, 0.39):
+        sg = spectrogram(np.exp(2j * math.pi * f0 * t), prf, window, 64, 4, 256)
+        for db in (20.0, 30.0):
+            assert 0.0 <= spectrogram_spread(sg, db) <= sg.resolution, (f0, db)
+        # two equal lines: the spread is their separation (not clipped, so a bias either way would show)
+        for df in (12.0, 37.5):
+            sg2 = spectrogram(np.exp(2j * math.pi * f0 * t) + np.exp(2j * math.pi * (f0 + df) * t), prf, window,
+                              64, 4, 256)
+            assert spectrogram_spread(sg2) == pytest.approx(df, abs=sg2.resolution), (f0, df)
+
+
+def test_spectrogram_spread_of_a_rotating_point_is_twice_the_doppler_amplitude():
+    from shipsim.radar.processing import spectrogram_spread
+
+    prf, n = 200.0, 1600
+    omega = 2 * math.pi * 0.25  # [rad/s]: two turns in the 8 s record
+    lam, radius = 0.1, 0.3  # [m]; radial speed r omega sin(omega t): f = (2 / lambda) r omega sin, A = 9.42 Hz
+    spreads = {}
+    for a_hz in (2 * radius * omega / lam, 15.0, 30.0):
+        sg = spectrogram(_rotating_point(prf, n, a_hz, omega, f0=3.0), prf, "hann", 64, 4, 256)
+        spreads[a_hz] = spectrogram_spread(sg)
+        assert spreads[a_hz] == pytest.approx(2 * a_hz, abs=2 * sg.resolution), a_hz
+        # the per-frame extent is the main lobe's width whatever A is: it cannot tell these cases apart
+        assert np.median(sg.extent()) < 2 * 11.0
+    assert spreads[30.0] - spreads[15.0] == pytest.approx(30.0, abs=2 * sg.resolution)
+
+
+def test_spectrogram_spread_sees_weak_micro_doppler_beside_a_strong_static_line():
+    """The motion-compensated case: a strong static return and a weaker moving point. The spread is 2 A whatever
+    the moving point's level within below_peak_db of the peak (its lobe is narrower at its own headroom than the
+    static line's at 20 dB; subtracting the full -20 dB width would read up to W_20 low)."""
+    from shipsim.radar.processing import spectrogram_spread, window_span
+
+    prf, n, omega = 200.0, 1600, 2 * math.pi * 0.25
+    for level_db in (-5.0, -10.0, -15.0):
+        for a_hz in (8.0, 20.0):
+            x = 1.0 + 10 ** (level_db / 20) * _rotating_point(prf, n, a_hz, omega)
+            sg = spectrogram(x, prf, "hann", 64, 4, 256)
+            assert spectrogram_spread(sg) == pytest.approx(2 * a_hz, abs=2 * sg.resolution), (level_db, a_hz)
+    # the correction matters here: the naive rule (outer span minus the -20 dB window span) is off by more
+    w20, w5 = window_span(sg.window, 20.0, prf), window_span(sg.window, 5.0, prf)
+    assert (w20 - w5) / 2 > 2 * sg.resolution
+    # above the moving point's level only the static line counts: the spread is ~0 (not 2 A = 40 Hz), within the
+    # few bins by which the moving point broadens the static line's max-hold where it sweeps through 0 Hz
+    assert spectrogram_spread(sg, below_peak_db=12.0) <= 3 * sg.resolution
+
+
+def test_spectrogram_spread_short_record_and_errors():
+    from shipsim.radar.processing import Spectrogram, spectrogram_spread
+
+    prf = 500.0
+    t = np.arange(40) / prf
+    sg = spectrogram(np.exp(2j * math.pi * 60.0 * t), prf, "hann", 128, 8, 256)  # one frame: unwindowed record
+    assert sg.t.size == 1 and np.array_equal(sg.window, np.ones(40))
+    assert 0.0 <= spectrogram_spread(sg, 10.0) <= sg.resolution
+    sg2 = spectrogram(np.exp(2j * math.pi * 60.0 * t) + np.exp(-2j * math.pi * 100.0 * t), prf, "hann", 128, 8, 256)
+    assert spectrogram_spread(sg2, 10.0) == pytest.approx(160.0, abs=sg2.resolution)
+    for bad in (0.0, -3.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="below_peak_db"):
+            spectrogram_spread(sg, bad)
+    bare = Spectrogram(sg.doppler, sg.t, sg.power, sg.resolution)
+    with pytest.raises(ValueError, match="window"):
+        spectrogram_spread(bare)
+    assert spectrogram_spread(bare, 10.0, window=np.ones(40)) == spectrogram_spread(sg, 10.0)
+    assert spectrogram_spread(Spectrogram(sg.doppler, sg.t, 0 * sg.power, sg.resolution, sg.window)) == 0.0
+
+
+def test_window_span_against_closed_forms():
+    from scipy.optimize import brentq
+
+    from scipy.signal import get_window
+
+    from shipsim.radar.processing import window_span
+
+    n, fs = 256, 1000.0
+    # -3 dB: the window's half-power width (waveform.window_broadening, an independent computation)
+    for name in ("rect", "hann", "hamming"):
+        w = np.ones(n) if name == "rect" else get_window(name, n, fftbins=False)
+        assert window_span(w, 10 * math.log10(2), fs) == pytest.approx(window_broadening(name, n) * fs / n,
+                                                                         rel=2e-3)
+    # rect main lobe: |sin(pi nu) / (n sin(pi nu / n))|^2 with nu = f n / fs; -10 dB is below no sidelobe (-13.3)
+    d = lambda nu: 20 * math.log10(abs(math.sin(math.pi * nu) / (n * math.sin(math.pi * nu / n)))) + 10.0
+    nu10 = brentq(d, 0.1, 0.99)
+    assert window_span(np.ones(n), 10.0, fs) == pytest.approx(2 * nu10 * fs / n, rel=1e-3)
+    # at -20 dB the rect span reaches out to the outer edge of the second sidelobe (-17.8 dB; the third is -20.8)
+    d20 = lambda nu: 20 * math.log10(abs(math.sin(math.pi * nu) / (n * math.sin(math.pi * nu / n)))) + 20.0
+    nu20 = brentq(d20, 2.5, 2.99)
+    assert window_span(np.ones(n), 20.0, fs) == pytest.approx(2 * nu20 * fs / n, rel=1e-3)
+    for kw, name in (({"below_peak_db": 0.0}, "below_peak_db"), ({"fs": -1.0}, "fs"),
+                     ({"window": np.zeros(8)}, "window"), ({"window": np.ones((2, 8))}, "window")):
+        args = dict(window=np.ones(8), below_peak_db=20.0, fs=fs) | kw
+        with pytest.raises(ValueError, match=name):
+            window_span(**args)

@@ -80,10 +80,6 @@ def build_ship(ship):
     return part, rao
 
 
-class SubmergedScatterersWarning(UserWarning):
-    """Scattering points below the calm waterline: they return nothing while under water."""
-
-
 def build_scatterers(ship, rng=None):
     """The scatterer set of the ``ship`` section (mesh sampling seeded from ``rng``, the run's mesh stream)."""
     from ..ship.scatterers import landing_craft_scatterers, load_scatterers
