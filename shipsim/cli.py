@@ -93,10 +93,10 @@ def cmd_run(args):
         io.check_writable(p, args.overwrite)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        build.plan(cfg)  # every check of the run, before any output folder is made
+        p = build.plan(cfg)  # every check of the run, before any output folder is made
         bar = _Bar(cfg.name, not args.quiet and (sys.stderr.isatty() or args.progress))
         try:
-            res = run(cfg, progress=bar)
+            res = run(cfg, progress=bar, plan=p)
         finally:
             bar.close()
     _show_warnings(caught)

@@ -36,6 +36,15 @@ def save_figure(fig, path, overwrite=False):
         plt.close(fig)
 
 
+def _image(ax, x, y, c, vmin, cmap=None):
+    """A regular-grid image c [len(y), len(x)] in dB on axes x, y (cell centres), 0 dB at the top of the scale."""
+    dx = (x[-1] - x[0]) / max(len(x) - 1, 1) if len(x) > 1 else 1.0
+    dy = (y[-1] - y[0]) / max(len(y) - 1, 1) if len(y) > 1 else 1.0
+    ext = (x[0] - dx / 2, x[-1] + dx / 2, y[0] - dy / 2, y[-1] + dy / 2)
+    return ax.imshow(c, origin="lower", aspect="auto", extent=ext, vmin=vmin, vmax=0.0, cmap=cmap,
+                     interpolation="nearest")
+
+
 def _config(ds):
     import json
 
@@ -49,7 +58,7 @@ def _spec_panel(ax, ds, k, title, dyn_db=40.0):
     vmax = p.max()
     f = ds["doppler"].values
     tf = ds["frame"].values
-    im = ax.pcolormesh(tf, f, p - vmax, shading="auto", vmin=-dyn_db, vmax=0.0, cmap="viridis")
+    im = _image(ax, tf, f, p - vmax, -dyn_db, "viridis")
     dop = ds["doppler_analytic"].values[k].astype(float)
     t = ds["slow_time"].values
     if dop.size and np.isfinite(dop).any():
@@ -77,7 +86,7 @@ def spectrogram_figure(ds, path, overwrite=False):
     names = [str(c) for c in ds["case"].values]
     dofs = [str(d) for d in ds["case_dofs"].values] if "case_dofs" in ds.coords else [""] * len(names)
     n = len(names)
-    fig, axes = plt.subplots(1 + n, 1, figsize=(7.5, 2.6 * (1 + n)), constrained_layout=True, squeeze=False)
+    fig, axes = plt.subplots(1 + n, 1, figsize=(7.5, 2.6 * (1 + n)), layout="compressed", squeeze=False)
     axes = axes[:, 0]
     t = ds["slow_time"].values
     main = names.index("all") if "all" in names else 0
@@ -109,7 +118,7 @@ def radar_figure(ds, path, overwrite=False):
     e = ds["echo_re"].values[0].astype(float) ** 2 + ds["echo_im"].values[0].astype(float) ** 2
     p = 10 * np.log10(e + 1e-300)
     r = ds["range"].values
-    im = axes[0].pcolormesh(r, ds["slow_time"].values, p - p.max(), shading="auto", vmin=-60, vmax=0)
+    im = _image(axes[0], r, ds["slow_time"].values, p - p.max(), -60.0)
     axes[0].set_xlabel("range [m]")
     axes[0].set_ylabel("time [s]")
     axes[0].set_title(f"range-time intensity, case '{name}'", fontsize=9)
@@ -117,7 +126,7 @@ def radar_figure(ds, path, overwrite=False):
     if "range_doppler" in ds:
         pw = ds["range_doppler"].values[0].astype(float)
         q = 10 * np.log10(pw + 1e-300)
-        im = axes[1].pcolormesh(r, ds["rd_doppler"].values, q - q.max(), shading="auto", vmin=-60, vmax=0)
+        im = _image(axes[1], r, ds["rd_doppler"].values, q - q.max(), -60.0)
         axes[1].set_xlabel("range [m]")
         axes[1].set_ylabel("Doppler [Hz]")
         axes[1].set_title(f"range-Doppler, first {pw.shape[0]} pulses", fontsize=9)

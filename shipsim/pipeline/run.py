@@ -74,17 +74,18 @@ class RunResult:
         return to_dataset(self)
 
 
-def run(cfg, progress=None, keep_raw=None):
+def run(cfg, progress=None, keep_raw=None, plan=None):
     """Run a validated scenario (:class:`shipsim.config.Scenario`). Returns :class:`RunResult`.
 
     ``progress``: None, or a callable ``progress(done, total, message)`` with pulses done over all cases;
-    ``keep_raw``: override ``outputs.raw_iq``."""
+    ``keep_raw``: override ``outputs.raw_iq``; ``plan``: the :func:`shipsim.pipeline.build.plan` of ``cfg`` when
+    the caller has it already."""
     t_start = time.perf_counter()
     if isinstance(cfg, dict):
         from ..config import validate
 
         cfg = validate(cfg)
-    p = _build.plan(cfg)
+    p = plan if plan is not None and plan.cfg is cfg else _build.plan(cfg)
     for n in p.notices:
         warnings.warn(n, NoticeWarning, stacklevel=2)
     total = p.num_pulses * len(p.cases)

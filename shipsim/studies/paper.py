@@ -86,7 +86,7 @@ def main(args):
         for r in rows_m:
             print(f"{r['name']:<13} {r['time']:6.1f} s  power {r['power_db']:+.2f} dB  spectrogram diff "
                   f"{r['sg_diff_db']:.1f} dB")
-    rows, figs = run_paper(out)
+    rows, figs = run_paper(out, seeds=SEEDS[:1] if getattr(args, "quick", False) else SEEDS)
 
     def get(ss, case, key):
         return np.array([r[key] for r in rows if r["sea_state"] == ss and r["case"] == case])
