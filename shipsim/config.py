@@ -433,8 +433,7 @@ class Scenario(_Section):
     def override(self, changes=None, **kw):
         """A re-validated copy with keys changed: ``changes`` maps dotted paths (``"sea.heading_deg"``) or
         section names (a mapping merged into that section) to values. Raises :class:`ConfigError`."""
-        d = self.model_dump(mode="python", exclude_unset=False)
-        d = _drop_unset_defaults(self, d)
+        d = self.model_dump(mode="python", exclude_unset=True)  # the user's choices, so cross-key rules see them
         items = dict(changes or {})
         items.update(kw)
         for path, value in items.items():
@@ -454,18 +453,6 @@ class Scenario(_Section):
     def source(self):
         """The scenario file this came from (or None)."""
         return getattr(self, "_source", None)
-
-
-def _drop_unset_defaults(model, d):
-    """Keep only what the user set (so cross-field rules such as 'sea_state or hs_m' see the user's choice)."""
-    out = {}
-    for k in model.model_fields_set:
-        v = getattr(model, k)
-        if isinstance(v, _Section):
-            out[k] = _drop_unset_defaults(v, d[k])
-        else:
-            out[k] = d[k]
-    return out
 
 
 def _loc_path(loc):

@@ -96,13 +96,12 @@ def apply_rules(paths, block, scatterers, radar_position):
     """The rules shared by every backend (module docstring), applied in place to ``paths``; returns it."""
     rp = np.asarray(radar_position, float)
     idx = np.asarray(paths.scatterer)
-    pos = block.positions[:, idx, :]
     if scatterers.aspect_dependent:
         vin = rp if paths.source_in is None else paths.source_in
         vout = rp if paths.source_out is None else paths.source_out
-        f = scatterers.aspect_factor(block.rotation, pos, vin, vout, idx)
+        f = scatterers.aspect_factor(block.rotation, block.positions[:, idx, :], vin, vout, idx)
         paths.gain = paths.gain * f
-    below = pos[..., 2] < 0.0
+    below = block.positions[:, :, 2][:, idx] < 0.0  # gather heights only: [P, num_paths]
     if below.any():
         paths.gain = np.where(below, 0.0, paths.gain)
     paths.doppler = np.where(paths.gain != 0, paths.doppler, np.nan)

@@ -41,8 +41,10 @@ def visibility_classes(positions, reference, rotation, radar_position, box_centr
 
     ``positions`` [P, N, 3] [m]; ``reference`` [P, 3] [m]; ``rotation`` [P, 3, 3]; ``radar_position`` [3] [m];
     ``box_centre`` [3] and ``half_extents`` [3] [m] of the body-frame box."""
+    from .base import SeaSurface
+
     rp = np.asarray(radar_position, float)
-    img = rp * np.array([1.0, 1.0, -1.0])
+    img = SeaSurface.image(rp)
     z = positions[..., 2]
     f = np.clip(z / np.maximum(z + rp[2], 1e-9), 0.0, 1.0)
     spec = positions + (img[None, None, :] - positions) * f[..., None]

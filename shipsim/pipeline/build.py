@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import warnings
 from dataclasses import dataclass, field
 
@@ -188,10 +189,10 @@ class Plan:
 
 def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections):
     """Work and memory of a run [bytes, counts] (docs/errors.md)."""
+    from .process import stft_parameters
+
     pr = cfg.processing
-    length = min(pr.spectrogram_length, npulses)
-    hop = min(pr.spectrogram_hop, length)
-    nfft = max(pr.spectrogram_nfft or length, length)
+    length, hop, nfft = stft_parameters(pr, npulses)
     frames = max(1, (npulses - length) // hop + 1)
     ncomp = cfg.motion.num_frequencies * ndirections
     est = {
@@ -251,14 +252,10 @@ def plan(cfg):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         scat = build_scatterers(cfg.ship, rngs["mesh"])
-    notices += [str(w.message) for w in caught]
-    below = int(np.count_nonzero(scat.positions[:, 2] < 0))
-    if below and not any("below" in n for n in notices):
-        notices.append(f"ship.scatterers: {below} of {len(scat)} scattering points are below the calm waterline "
-                       "(body z < 0); they return nothing while submerged")
-    if cfg.ship.hull_mesh is not None and not __import__("os").path.isfile(cfg.ship.hull_mesh):
+    notices += [str(w.message) for w in caught]  # e.g. the loaders' SubmergedScatterersWarning
+    if cfg.ship.hull_mesh is not None and not os.path.isfile(cfg.ship.hull_mesh):
         raise ConfigError(f"ship.hull_mesh: {cfg.ship.hull_mesh}: file not found")
-    if cfg.scene is not None and not __import__("os").path.isfile(cfg.scene):
+    if cfg.scene is not None and not os.path.isfile(cfg.scene):
         raise ConfigError(f"scene: {cfg.scene}: scene file not found")
     speed = cfg.ship.speed_kn * KNOT
     course = math.radians(cfg.course_deg)

@@ -48,11 +48,7 @@ def metrics_product(p, case):
 
     met = processing.doppler_metrics(case["doppler"], p.scatterers.rcs)
     sg = case["spectrogram"]
-    spread = getattr(processing, "spectrogram_spread", None)
-    if spread is not None:
-        met["spectrogram_extent_20db_hz"] = float(spread(sg, 20.0)) if sg.t.size else 0.0
-    else:
-        met["spectrogram_extent_20db_hz"] = float(np.median(sg.extent(20.0))) if sg.t.size else 0.0
+    met["spectrogram_extent_20db_hz"] = float(processing.spectrogram_spread(sg, 20.0)) if sg.t.size else 0.0
     disp = case["series"].displacement
     for j, d in enumerate(DOFS):
         met[f"std_{d}"] = float(np.std(disp[j]))

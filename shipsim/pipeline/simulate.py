@@ -43,16 +43,6 @@ class CaseMotion:
     series: object
 
 
-def _with_dofs(model, dofs):
-    if hasattr(model, "with_dofs"):
-        return model.with_dofs(dofs)
-    import dataclasses
-
-    from ..choices import DOFS
-
-    return dataclasses.replace(model, enabled=tuple(d for d in DOFS if d in dofs), info=dict(model.info))
-
-
 def reference_track(p):
     """Two-way length of the mean-track reference point [m] [P] and its bulk Doppler [Hz] [P]."""
     rp = np.asarray(p.radar.position)
@@ -86,7 +76,7 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
     step = BLOCK_PULSES
     for ci, (_name, dofs) in enumerate(p.cases):
         c0 = time.perf_counter()
-        series = _with_dofs(motion_model, dofs).synthesize(t)
+        series = motion_model.with_dofs(dofs).synthesize(t)
         timings["motion"] += time.perf_counter() - c0
         yield CaseMotion(ci, series)
         for s in range(0, npulses, step):

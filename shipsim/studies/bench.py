@@ -108,7 +108,7 @@ def bench_rt(quick=False):
 
     cfg = config.validate({"backend": "sionna", "sea": {"reflect": True}})
     pl = plan(cfg)
-    radar, scat = pl.radar, pl.scatterers
+    scat = pl.scatterers
     be = SionnaBackend(pl.backend_context, retrace="every")
     n = 20 if quick else 100
     t = np.arange(n) / 500.0
