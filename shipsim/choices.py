@@ -20,5 +20,7 @@ RANGE_BIN_MODES = ("sum", "incoherent")
 RETRACE_MODES = ("every", "fixed", "adaptive")
 #: Sionna path-length modes
 LENGTH_MODES = ("float64", "float32")
+#: receive-window modes: follow the ship's mean track block by block, one fixed window, or auto
+RANGE_GATES = ("auto", "track", "fixed")
 #: built-in ships
 SHIP_MODELS = ("lcu1610",)

@@ -31,6 +31,19 @@ def _check_out(out):
     return out
 
 
+def _check_space(out, nbytes):
+    """Refuse a run whose result file would not fit on the output folder's file system."""
+    import shutil
+
+    q = Path(out)
+    while not q.exists():
+        q = q.parent
+    free = shutil.disk_usage(q).free
+    if nbytes > free:
+        raise ShipsimError(f"--out {out}: the result needs up to {nbytes / 2**30:.1f} GiB, only "
+                           f"{free / 2**30:.1f} GiB free")
+
+
 def _outputs(cfg, out):
     from .plotting import figure_files
 
@@ -93,20 +106,22 @@ def cmd_run(args):
         io.check_writable(p, args.overwrite)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        p = build.plan(cfg)  # every check of the run, before any output folder is made
+        p = build.plan(cfg, streamed=True)  # every check of the run, before any output folder is made
+        _check_space(out, p.estimates["file_bytes"])
         bar = _Bar(cfg.name, not args.quiet and (sys.stderr.isatty() or args.progress))
+        out.mkdir(parents=True, exist_ok=True)
         try:
-            res = run(cfg, progress=bar, plan=p)
+            # echoes stream into the result file block by block: memory stays bounded for any record length
+            with io.ResultWriter(files["result"], overwrite=args.overwrite) as sink:
+                res = run(cfg, progress=bar, plan=p, sink=sink)
         finally:
             bar.close()
     _show_warnings(caught)
-    ds = io.to_dataset(res)
-    out.mkdir(parents=True, exist_ok=True)
-    io.write_dataset(ds, files["result"], overwrite=args.overwrite)
     if cfg.outputs.figures:
         from . import plotting
 
-        plotting.all_figures(ds, out, overwrite=args.overwrite, spectrum=res.spectrum, rao=res.rao)
+        with io.open_result(files["result"]) as ds:
+            plotting.all_figures(ds, out, overwrite=args.overwrite, spectrum=res.spectrum, rao=res.rao)
     print(f"shipsim: {cfg.name}: {res.info['num_pulses']} pulses x {res.info['num_range_bins']} range bins, "
           f"{res.info['num_scatterers']} scatterers, backend {cfg.backend}, "
           f"{res.info['timing_s']['total']:.2f} s; reference SNR {res.info['snr_reference_db']:.1f} dB")
@@ -126,7 +141,7 @@ def cmd_validate(args):
     cfg = _load(args.scenario)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        p = build.plan(cfg)  # the same checks as a run, before its first pulse
+        p = build.plan(cfg, streamed=True)  # the same checks as a run, before its first pulse
     _show_warnings(caught)
     gib = p.estimates["memory_bytes"] / 2**30
     print(f"shipsim: {args.scenario}: valid ({cfg.name}, backend {cfg.backend}, {p.num_pulses} pulses x "

@@ -23,7 +23,7 @@ from pydantic_core import PydanticCustomError
 
 from .errors import ConfigError, short_repr
 from .choices import (DOFS, RANGE_BIN_MODES, RETRACE_MODES, SPECTRUM_KINDS, SPREADING_KINDS, STFT_WINDOWS,
-                      PULSE_WINDOWS, LENGTH_MODES, SHIP_MODELS)
+                      PULSE_WINDOWS, LENGTH_MODES, SHIP_MODELS, RANGE_GATES)
 
 _NUM = (int, float)
 #: the largest seed (HDF5 and numpy both take it as a signed 64-bit attribute)
@@ -235,6 +235,10 @@ class Radar(_Section):
                                        rng=(0, 0.5))
     range_window_m: Optional[float] = _spec(None, "receive-window length (default: the ship's extent plus "
                                                   "margins around its track)", gt=0, nullable=True)
+    range_gate: str = _spec("auto", "receive window: fixed (one window over the whole track), track (a gate on the "
+                                    "ship's mean track, moved in whole bins every block of 1000 pulses, so a long "
+                                    "record needs few bins), auto (track when it needs under half the bins of "
+                                    "fixed)", "choice", choices=RANGE_GATES)
     window: str = _spec("hann", "range-compression taper", "choice", choices=PULSE_WINDOWS)
     sidelobe_floor_db: float = _spec(-70.0, "compressed-response table truncation", rng=(-140, -20))
     peak_power_w: float = _spec(1000.0, "transmitted peak power", gt=0)

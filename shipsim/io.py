@@ -33,7 +33,9 @@ VARIABLES = {
     "scatterer": (("scatterer",), "1", "scatterer index (labels in scatterer_label)"),
     "scatterer_rcs": (("scatterer",), "m2", "scatterer radar cross-section"),
     "slow_time": (("slow_time",), "s", "pulse time"),
-    "range": (("range",), "m", "one-way range of the range bin"),
+    "range": (("range",), "m", "one-way range of the range bin (on the first pulse; see range_gate_offset)"),
+    "range_gate_offset": (("slow_time",), "m", "shift of the range gate on each pulse: bin k is at range[k] + "
+                                               "range_gate_offset"),
     "doppler": (("doppler",), "Hz", "Doppler frequency (positive = closing)"),
     "frame": (("frame",), "s", "spectrogram frame centre time"),
     "rd_doppler": (("rd_doppler",), "Hz", "Doppler frequency of the range-Doppler map"),
@@ -48,51 +50,20 @@ VARIABLES = {
 FLOAT32 = ("echo_re", "echo_im", "raw_re", "raw_im", "doppler_analytic", "spectrogram", "range_doppler")
 
 
-def to_dataset(result):
-    """Build the xarray Dataset of a :class:`shipsim.scenario.RunResult` (names, units and long names from
-    :data:`VARIABLES`; coordinates case, dof, slow_time, range, doppler, frame, scatterer with labels, xyz)."""
-    import xarray as xr
+#: the variables a run streams block by block (the rest are written when the run ends)
+STREAMED = ("echo_re", "echo_im", "raw_re", "raw_im", "doppler_analytic")
 
-    cases = result.cases
-    data = {
-        "motion": np.stack([c.motion for c in cases]),
-        "motion_rate": np.stack([c.motion_rate for c in cases]),
-        "echo_re": np.stack([c.echo.real for c in cases]),
-        "echo_im": np.stack([c.echo.imag for c in cases]),
-        "doppler_analytic": np.stack([c.doppler for c in cases]),
-        "spectrogram": np.stack([c.spectrogram.power for c in cases]),
-        "scatterer_position": result.scatterers.positions,
-        "scatterer_rcs": result.scatterers.rcs,
-        "micro_doppler_extent": np.array([c.metrics["extent_hz"] for c in cases]),
-        "micro_doppler_rms": np.array([c.metrics["rms_hz"] for c in cases]),
-        "spectrogram_extent_20db": np.array([c.metrics["spectrogram_extent_20db_hz"] for c in cases]),
-    }
-    coords = {"case": [c.name for c in cases], "dof": list(DOFS), "slow_time": result.t, "range": result.ranges,
-              "doppler": cases[0].spectrogram.doppler, "frame": cases[0].spectrogram.t, "xyz": ["x", "y", "z"],
-              "scatterer": np.arange(len(result.scatterers))}
-    if cases[0].rd is not None:
-        data["range_doppler"] = np.stack([c.rd[1] for c in cases])
-        coords["rd_doppler"] = cases[0].rd[0]
-    if cases[0].raw is not None:
-        data["raw_re"] = np.stack([c.raw.real for c in cases])
-        data["raw_im"] = np.stack([c.raw.imag for c in cases])
-    ds = xr.Dataset()
-    for name, arr in data.items():
-        dims, units, long = VARIABLES[name]
-        arr = np.asarray(arr)
-        if name in FLOAT32:
-            arr = arr.astype(np.float32)
-        ds[name] = xr.DataArray(arr, dims=dims, attrs={"units": units, "long_name": long})
-    for name, val in coords.items():
-        attrs = {}
-        if name in VARIABLES:
-            attrs = {"units": VARIABLES[name][1], "long_name": VARIABLES[name][2]}
-        ds = ds.assign_coords({name: xr.DataArray(np.asarray(val), dims=(name,), attrs=attrs)})
-    ds = ds.assign_coords(scatterer_label=("scatterer", np.asarray(list(result.scatterers.labels), dtype=str)),
-                          case_dofs=("case", np.asarray([",".join(c.dofs) for c in cases], dtype=str)))
+
+def _stored(name, arr):
+    arr = np.asarray(arr)
+    return arr.astype(np.float32) if name in FLOAT32 else arr
+
+
+def result_attrs(result):
+    """Global attributes of a result file: title, software, seed, backend, the resolved config (JSON), radar."""
     cfg = result.config
     cd = cfg.to_dict() if hasattr(cfg, "to_dict") else {k: v for k, v in cfg.items() if not k.startswith("_")}
-    ds.attrs.update({
+    return {
         "title": f"shipsim run {cd['name']}",
         "software": f"shipsim {__version__}",
         "conventions_doc": "docs/conventions.md",
@@ -103,8 +74,185 @@ def to_dataset(result):
         "carrier_hz": result.radar.carrier, "prf_hz": result.radar.prf, "wavelength_m": result.radar.wavelength,
         "motion_compensated": int(bool(cd["processing"]["motion_compensation"])),
         "aliasing_warnings": json.dumps(result.info["aliasing"]),
-    })
+    }
+
+
+def _coords(result):
+    """Coordinate name -> values (dimension coordinates first, then the auxiliary ones with their dims)."""
+    cases = result.cases
+    dims = {"case": np.asarray([c.name for c in cases], dtype=object), "dof": np.asarray(DOFS, dtype=object),
+            "slow_time": result.t, "range": result.ranges, "doppler": cases[0].spectrogram.doppler,
+            "frame": cases[0].spectrogram.t, "xyz": np.asarray(["x", "y", "z"], dtype=object),
+            "scatterer": np.arange(len(result.scatterers))}
+    if cases[0].rd is not None:
+        dims["rd_doppler"] = cases[0].rd[0]
+    aux = {"scatterer_label": ("scatterer", np.asarray(list(result.scatterers.labels), dtype=object)),
+           "case_dofs": ("case", np.asarray([",".join(c.dofs) for c in cases], dtype=object)),
+           "range_gate_offset": ("slow_time", result.info.get("range_gate_offset", np.zeros(result.t.size)))}
+    return dims, aux
+
+
+def _products(result):
+    """Data variables computed at the end of a run: name -> array (no echoes or per-scatterer Doppler)."""
+    cases = result.cases
+    data = {
+        "motion": np.stack([c.motion for c in cases]),
+        "motion_rate": np.stack([c.motion_rate for c in cases]),
+        "spectrogram": np.stack([c.spectrogram.power for c in cases]),
+        "scatterer_position": result.scatterers.positions,
+        "scatterer_rcs": result.scatterers.rcs,
+        "micro_doppler_extent": np.array([c.metrics["extent_hz"] for c in cases]),
+        "micro_doppler_rms": np.array([c.metrics["rms_hz"] for c in cases]),
+        "spectrogram_extent_20db": np.array([c.metrics["spectrogram_extent_20db_hz"] for c in cases]),
+    }
+    if cases[0].rd is not None:
+        data["range_doppler"] = np.stack([c.rd[1] for c in cases])
+    return data
+
+
+def to_dataset(result):
+    """Build the xarray Dataset of an in-memory :class:`shipsim.scenario.RunResult` (names, units and long names
+    from :data:`VARIABLES`; coordinates case, dof, slow_time, range, doppler, frame, scatterer with labels, xyz;
+    ``range_gate_offset`` [m] per pulse: bin k of pulse p is at ``range[k] + range_gate_offset[p]``)."""
+    import xarray as xr
+
+    cases = result.cases
+    if cases[0].echo is None:
+        raise ValueError("result: its echoes were streamed to a file; open that file with read_result")
+    data = _products(result)
+    data.update({"echo_re": np.stack([c.echo.real for c in cases]), "echo_im": np.stack([c.echo.imag for c in cases]),
+                 "doppler_analytic": np.stack([c.doppler for c in cases])})
+    if cases[0].raw is not None:
+        data["raw_re"] = np.stack([c.raw.real for c in cases])
+        data["raw_im"] = np.stack([c.raw.imag for c in cases])
+    ds = xr.Dataset()
+    for name, arr in data.items():
+        dims, units, long = VARIABLES[name]
+        ds[name] = xr.DataArray(_stored(name, arr), dims=dims, attrs={"units": units, "long_name": long})
+    dims, aux = _coords(result)
+    for name, val in dims.items():
+        attrs = {"units": VARIABLES[name][1], "long_name": VARIABLES[name][2]} if name in VARIABLES else {}
+        val = np.asarray(val, dtype=str) if np.asarray(val).dtype == object else np.asarray(val)
+        ds = ds.assign_coords({name: xr.DataArray(val, dims=(name,), attrs=attrs)})
+    for name, (dim, val) in aux.items():
+        val = np.asarray(val, dtype=str) if np.asarray(val).dtype == object else np.asarray(val)
+        ds = ds.assign_coords({name: (dim, val, {"units": VARIABLES[name][1], "long_name": VARIABLES[name][2]}
+                                      if name in VARIABLES else {})})
+    ds.attrs.update(result_attrs(result))
     return ds
+
+
+class ResultWriter:
+    """A result file written while the run goes: echoes and per-scatterer Doppler block by block (chunked,
+    compressed float32), the products at the end; the file appears under its name only when complete
+    (:func:`atomic_write`'s rules: never over an existing file without ``overwrite``; Ctrl-C leaves nothing).
+
+    Use: ``with ResultWriter(path, overwrite) as w: run(cfg, sink=w)``; the orchestrator calls :meth:`define`,
+    :meth:`write_block` and :meth:`finish`. Memory stays bounded by one block whatever the record length."""
+
+    def __init__(self, path, overwrite=False):
+        self.path, self.overwrite = Path(path), overwrite
+        self.f = self.tmp = None
+
+    def __enter__(self):
+        check_writable(self.path, self.overwrite)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        clean_stale(self.path, max_age_s=60.0)
+        fd, self.tmp = tempfile.mkstemp(prefix=f".{self.path.name}.{os.getpid()}.", suffix=".tmp",
+                                        dir=self.path.parent)
+        os.close(fd)
+        import h5netcdf
+
+        self.f = h5netcdf.File(self.tmp, "w")
+        return self
+
+    def define(self, cases, npulses, nbins, nscat, nraw=None, block=1000):
+        """Create the streamed variables: ``cases`` names, ``npulses``, ``nbins``, ``nscat``, raw length."""
+        f = self.f
+        dims = {"case": len(cases), "slow_time": npulses, "range": nbins, "scatterer": nscat}
+        if nraw is not None:
+            dims["fast_time"] = nraw
+        f.dimensions = dims
+        chunk = min(block, npulses)
+        for name in STREAMED:
+            if name.startswith("raw") and nraw is None:
+                continue
+            vdims, units, long = VARIABLES[name]
+            shape = (1, chunk, dims[vdims[2]])
+            with _deferred_sigint():
+                v = f.create_variable(name, vdims, np.float32, chunks=shape, compression="gzip", compression_opts=1,
+                                      shuffle=True)
+            v.attrs.update({"units": units, "long_name": long})
+
+    def write_block(self, case, sl, echo, doppler, raw=None):
+        """Write one block: ``echo`` [b, nbins] complex, ``doppler`` [b, nscat] [Hz], ``raw`` or None."""
+        f = self.f
+        with _deferred_sigint():
+            f["echo_re"][case, sl] = echo.real.astype(np.float32)
+            f["echo_im"][case, sl] = echo.imag.astype(np.float32)
+            f["doppler_analytic"][case, sl] = doppler.astype(np.float32)
+            if raw is not None:
+                f["raw_re"][case, sl] = raw.real.astype(np.float32)
+                f["raw_im"][case, sl] = raw.imag.astype(np.float32)
+
+    def finish(self, result):
+        """Write the products, coordinates and attributes of ``result``, close, and move the file in place."""
+        import h5py
+
+        f = self.f
+        dims, aux = _coords(result)
+        with _deferred_sigint():
+            for name, val in dims.items():
+                if name not in f.dimensions:
+                    f.dimensions[name] = len(val)
+            for name, val in list(dims.items()) + [(k, v[1]) for k, v in aux.items()]:
+                dim = (name,) if name in dims else (aux[name][0],)
+                val = np.asarray(val)
+                dt = h5py.string_dtype() if val.dtype == object else val.dtype
+                v = f.create_variable(name, dim, dt)
+                v[:] = val
+                if name in VARIABLES:
+                    v.attrs.update({"units": VARIABLES[name][1], "long_name": VARIABLES[name][2]})
+            for name, arr in _products(result).items():
+                vdims, units, long = VARIABLES[name]
+                arr = _stored(name, arr)
+                big = arr.size > 1024
+                v = f.create_variable(name, vdims, arr.dtype, compression="gzip" if big else None,
+                                      compression_opts=1 if big else None, shuffle=big)
+                v[...] = arr
+                v.attrs.update({"units": units, "long_name": long})
+            f.attrs.update(result_attrs(result))
+            f.attrs["coordinates"] = " ".join(aux)  # auxiliary coordinates, as xarray writes them
+            f.close()
+        self.f = None
+        os.chmod(self.tmp, 0o666 & ~_umask())
+        _publish(self.tmp, self.path, self.overwrite)
+        self.tmp = None
+        return self.path
+
+    def __exit__(self, *exc):
+        if self.f is not None:
+            try:
+                self.f.close()
+            except Exception:  # noqa: BLE001 - closing a half-written file after an error
+                pass
+        if self.tmp is not None and os.path.exists(self.tmp):
+            os.unlink(self.tmp)
+        return False
+
+
+def _publish(tmp, path, overwrite):
+    """Move a finished temporary file to ``path``: os.replace with ``overwrite``, else an atomic create-if-absent
+    (os.link) that never replaces a file."""
+    if overwrite:
+        os.replace(tmp, path)
+        return
+    try:
+        os.link(tmp, path)
+    except FileExistsError:
+        raise ShipsimError(f"{path}: exists (written by another run meanwhile); pass --overwrite to replace it") \
+            from None
+    os.unlink(tmp)
 
 
 def encoding(ds):
@@ -203,15 +351,7 @@ def atomic_write(path, writer, overwrite=False):
         with _deferred_sigint():
             writer(tmp)
         os.chmod(tmp, 0o666 & ~_umask())
-        if overwrite:
-            os.replace(tmp, path)
-        else:
-            try:
-                os.link(tmp, path)
-            except FileExistsError:
-                raise ShipsimError(f"{path}: exists (written by another run meanwhile); pass --overwrite to "
-                                   "replace it") from None
-            os.unlink(tmp)
+        _publish(tmp, path, overwrite)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -228,6 +368,13 @@ def write_result(result, path, overwrite=False):
     """Write the run's NetCDF file atomically. Returns the path."""
     ds = to_dataset(result)
     return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding(ds)), overwrite)
+
+
+def open_result(path):
+    """Open a result file lazily with xarray (a context manager; data is read when indexed)."""
+    import xarray as xr
+
+    return xr.open_dataset(path, engine="h5netcdf")
 
 
 def read_result(path):

@@ -45,6 +45,15 @@ def _image(ax, x, y, c, vmin, cmap=None):
                      interpolation="nearest")
 
 
+#: most pulses drawn per figure row (a long record is decimated in slow time for its figures)
+MAX_ROWS = 4000
+
+
+def _every(ds):
+    """Slow-time step so a figure reads at most :data:`MAX_ROWS` pulses of a (lazily opened) result."""
+    return max(1, -(-ds.sizes["slow_time"] // MAX_ROWS))
+
+
 def _config(ds):
     import json
 
@@ -59,8 +68,9 @@ def _spec_panel(ax, ds, k, title, dyn_db=40.0):
     f = ds["doppler"].values
     tf = ds["frame"].values
     im = _image(ax, tf, f, p - vmax, -dyn_db, "viridis")
-    dop = ds["doppler_analytic"].values[k].astype(float)
-    t = ds["slow_time"].values
+    step = _every(ds)
+    dop = ds["doppler_analytic"][k, ::step].values.astype(float)
+    t = ds["slow_time"].values[::step]
     if dop.size and np.isfinite(dop).any():
         with np.errstate(invalid="ignore"):
             spread = np.nan_to_num(np.nanstd(dop, axis=0))
@@ -88,9 +98,10 @@ def spectrogram_figure(ds, path, overwrite=False):
     n = len(names)
     fig, axes = plt.subplots(1 + n, 1, figsize=(7.5, 2.6 * (1 + n)), layout="compressed", squeeze=False)
     axes = axes[:, 0]
-    t = ds["slow_time"].values
+    step = _every(ds)
+    t = ds["slow_time"].values[::step]
     main = names.index("all") if "all" in names else 0
-    mot = ds["motion"].values[main]
+    mot = ds["motion"][main, :, ::step].values
     ax = axes[0]
     for d in ("pitch", "roll"):
         ax.plot(t, np.degrees(mot[DOFS.index(d)]), label=d)
@@ -115,10 +126,13 @@ def radar_figure(ds, path, overwrite=False):
     plt = pyplot()
     name = str(ds["case"].values[0])
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), constrained_layout=True)
-    e = ds["echo_re"].values[0].astype(float) ** 2 + ds["echo_im"].values[0].astype(float) ** 2
+    step = _every(ds)
+    e = ds["echo_re"][0, ::step].values.astype(float) ** 2 + ds["echo_im"][0, ::step].values.astype(float) ** 2
     p = 10 * np.log10(e + 1e-300)
     r = ds["range"].values
-    im = _image(axes[0], r, ds["slow_time"].values, p - p.max(), -60.0)
+    im = _image(axes[0], r, ds["slow_time"].values[::step], p - p.max(), -60.0)
+    if "range_gate_offset" in ds and float(np.max(np.abs(ds["range_gate_offset"].values))) > 0:
+        axes[0].set_xlabel("range in the gate that follows the ship [m] (first pulse's ranges)")
     axes[0].set_xlabel("range [m]")
     axes[0].set_ylabel("time [s]")
     axes[0].set_title(f"range-time intensity, case '{name}'", fontsize=9)

@@ -31,7 +31,6 @@ def _write(tmp_path, text, name="s.yaml"):
 @pytest.mark.parametrize("text,msg", [
     ("geometry: {range_m: 500}\n", "geometry.range_m: the ship (reaching 21 m from its reference point) comes "
                                    "within the radar's blind range 1499 m"),
-    ("duration_s: 3600\nradar: {prf_hz: 1000}\n", "duration_s: the run needs about"),
     ("motion: {num_frequencies: 20000}\nsea: {spreading: cos2s, num_directions: 181}\n",
      "motion.num_frequencies: 3620000 wave components"),
     ("processing: {spectrogram_hop: 1, spectrogram_length: 64, spectrogram_nfft: 1048576}\nduration_s: 60\n",
@@ -52,6 +51,80 @@ def test_validate_refuses_what_run_refuses(tmp_path, capsys, text, msg):
     assert main(["run", str(p), "--out", str(tmp_path / "o"), "--quiet"]) == 2
     assert msg in capsys.readouterr().err
     assert not (tmp_path / "o").exists()  # refused before any output
+
+
+def test_long_record_is_planned_streamed_and_refused_in_memory(tmp_path, capsys):
+    """1 h at 1000 Hz: 'shipsim run' streams the echoes (a block held at a time) behind a range gate on the track,
+    so it is accepted; the in-memory API refuses it up front with the numbers."""
+    from shipsim.pipeline.build import plan
+
+    p = _write(tmp_path, "duration_s: 3600\nradar: {prf_hz: 1000}\n")
+    assert main(["validate", str(p)]) == 0
+    assert "3600000 pulses x" in capsys.readouterr().out
+    cfg = config.load(p)
+    pl = plan(cfg, streamed=True)
+    assert pl.window.moving and pl.window.num_bins < 100 and pl.estimates["memory_bytes"] < 2**31
+    with pytest.raises(ConfigError, match=r"duration_s: the run needs about .* GiB .* above the limit 6 GiB"):
+        scenario.run(cfg)
+
+
+def test_range_gate_follows_the_track():
+    """A ship sailing away at 30 kn for 30 s: the gate moves in whole bins every block so the ship stays inside;
+    with range_gate: fixed one window covers the whole 463 m track. The ship's echo peak sits at its range."""
+    from shipsim.constants import C0
+
+    base = dict(SMALL, duration_s=30.0, ship={"speed_kn": 30.0}, geometry={"course_deg": 0.0},
+                motion={"num_frequencies": 10, "dofs": []})
+    track = scenario.run(quick_config(base, radar={"noise": False, "prf_hz": 500.0}))
+    fixed = scenario.run(quick_config(base, radar={"noise": False, "prf_hz": 500.0, "range_gate": "fixed"}))
+    assert track.info["num_range_bins"] < fixed.info["num_range_bins"] / 3
+    off = track.info["range_gate_offset"]
+    assert off[0] == 0 and off[-1] > 400 and np.all(np.diff(off) >= 0)
+    # the strongest bin of each pulse is within 25 m (the hull) of the ship's reference range
+    c = track.cases[0]
+    r_peak = track.ranges[np.argmax(np.abs(c.echo), axis=1)] + off
+    r_ship = np.hypot(5000 + 30 * 0.514444 * track.t, 20.0)
+    assert np.max(np.abs(r_peak - r_ship)) < 25.0
+    # both windows give the same slow-time signal (coherent sum over the bins); at the very end of the track the
+    # fixed window's far edge (no room for the response's -70 dB tails) cuts 1e-4 of it, so those pulses are left out
+    np.testing.assert_allclose(np.abs(c.echo.sum(1))[:-100], np.abs(fixed.cases[0].echo.sum(1))[:-100], rtol=1e-6)
+    assert C0 > 0
+
+
+def test_streamed_file_equals_in_memory_dataset(tmp_path):
+    """ResultWriter (block by block, as 'shipsim run') writes the same variables and values as to_dataset."""
+    from shipsim import io
+
+    cfg = quick_config(SMALL, duration_s=2.5, radar={"noise": True},
+                       cases=[{"name": "all", "dofs": ["heave", "roll", "pitch", "yaw"]}, {"name": "roll",
+                                                                                         "dofs": ["roll"]}])
+    mem = io.to_dataset(scenario.run(cfg))
+    with io.ResultWriter(tmp_path / "s.nc") as w:
+        res = scenario.run(cfg, sink=w)
+    assert res.cases[0].echo is None and res.cases[0].doppler is None
+    ds = io.read_result(tmp_path / "s.nc")
+    assert set(ds.variables) == set(mem.variables)
+    for name in mem.variables:
+        np.testing.assert_array_equal(ds[name].values, mem[name].values, err_msg=name)
+        assert ds[name].attrs.get("units") == mem[name].attrs.get("units"), name
+    assert set(ds.coords) == set(mem.coords)
+    assert ds.attrs["resolved_config_json"] == mem.attrs["resolved_config_json"]
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_doppler_stats_equal_one_pass_metrics():
+    from shipsim.radar.processing import DopplerStats, doppler_metrics
+
+    rng = np.random.default_rng(1)
+    f = rng.normal(3.0, 20.0, (2500, 7))
+    f[rng.random(f.shape) < 0.1] = np.nan
+    w = rng.random(7)
+    acc = DopplerStats()
+    for s in range(0, 2500, 1000):
+        acc.update(f[s:s + 1000], w)
+    one, blk = doppler_metrics(f, w), acc.result()
+    for k in one:
+        assert blk[k] == pytest.approx(one[k], rel=1e-12), k
 
 
 def test_override_revalidates_and_config_is_immutable():

@@ -119,39 +119,76 @@ def build_sea_surface(sea, carrier):
 
 @dataclass(frozen=True)
 class RangeWindow:
-    """The receive window: delay of bin 0 ``tau0`` [s], ``num_bins``, bin spacing ``spacing`` [m] (one-way);
-    ``ranges`` [m] [num_bins] one-way range of each bin."""
+    """The receive window: delay of bin 0 of the first block ``tau0`` [s], ``num_bins``, bin spacing ``spacing``
+    [m] (one-way, = c / (2 fs)); ``shift`` [num_blocks] int: the gate of block b starts ``shift[b]`` bins later
+    (all zero for a fixed window). ``ranges`` [m] [num_bins]: one-way range of each bin of the first block; bin k
+    of pulse p is at ``ranges[k] + offset(p)``."""
 
     tau0: float
     num_bins: int
     spacing: float
+    shift: np.ndarray = field(default_factory=lambda: np.zeros(1, int))
 
     @property
     def ranges(self):
         return self.tau0 * C0 / 2 + np.arange(self.num_bins) * self.spacing
 
+    @property
+    def moving(self):
+        """True when the gate follows the track (some block is shifted)."""
+        return bool(np.any(self.shift != 0))
 
-def receive_window(cfg, track, radar, scat, t):
-    """The receive window covering every scatterer over the run plus margins (or a fixed ``radar.range_window_m``
-    about the track's middle). Refuses a ship inside the blind range (pulse_width_s * c / 2)."""
+    def block_tau0(self, b, fs):
+        """Delay of bin 0 in block ``b`` [s]; ``fs`` the sampling rate [Hz] (one bin = 1 / fs)."""
+        return self.tau0 + int(self.shift[min(b, self.shift.size - 1)]) / fs
+
+    def offsets(self, npulses, block):
+        """Range offset of the gate on every pulse [m] [npulses] (blocks of ``block`` pulses)."""
+        b = np.minimum(np.arange(npulses) // block, self.shift.size - 1)
+        return self.shift[b] * self.spacing
+
+
+def receive_window(cfg, track, radar, scat, t, block=None):
+    """The receive window (``radar.range_gate``): one window covering every scatterer over the whole track plus
+    margins (or a fixed ``radar.range_window_m`` about the track's middle), or a gate on the ship's mean track
+    moved in whole bins from one block of ``block`` pulses to the next. Refuses a ship inside the blind range
+    (pulse_width_s * c / 2)."""
+    block = block or BLOCK_PULSES
     rp = np.asarray(radar.position)
-    ends = track.mean_position(np.array([t[0], t[-1]]))
-    r_ends = np.linalg.norm(ends - rp[None, :], axis=1)
+    r = np.linalg.norm(track.mean_position(t) - rp[None, :], axis=1)
     reach = float(np.max(np.linalg.norm(scat.positions, axis=1)))
     margin = 10.0 + 4.0 * radar.range_resolution
-    if cfg.radar.range_window_m is not None:
-        mid = 0.5 * (r_ends.min() + r_ends.max())
-        lo, hi = mid - cfg.radar.range_window_m / 2, mid + cfg.radar.range_window_m / 2
-    else:
-        lo, hi = r_ends.min() - reach - margin, r_ends.max() + reach + margin
     blind = radar.pulse_width * C0 / 2
-    if r_ends.min() - reach <= blind:
+    if r.min() - reach <= blind:
         raise ConfigError(f"geometry.range_m: the ship (reaching {reach:.0f} m from its reference point) comes "
                           f"within the radar's blind range {blind:.0f} m (radar.pulse_width_s * c / 2), got "
                           f"{cfg.geometry.range_m:g}")
+    sp = radar.bin_spacing
+    if cfg.radar.range_window_m is not None:
+        mid = 0.5 * (r.min() + r.max())
+        lo, hi = mid - cfg.radar.range_window_m / 2, mid + cfg.radar.range_window_m / 2
+    else:
+        lo, hi = r.min() - reach - margin, r.max() + reach + margin
     lo = max(lo, blind)
-    nb = int(math.ceil((hi - lo) / radar.bin_spacing)) + 1
-    return RangeWindow(2 * lo / C0, nb, radar.bin_spacing)
+    fixed = RangeWindow(2 * lo / C0, int(math.ceil((hi - lo) / sp)) + 1, sp)
+    mode = cfg.radar.range_gate
+    if cfg.radar.range_window_m is not None or mode == "fixed":
+        return fixed
+    nblk = -(-t.size // block)
+    pad = np.full(nblk * block, r[-1])
+    pad[: r.size] = r
+    rb = pad.reshape(nblk, block)
+    # a gate also holds the compressed response's tails down to the synthesis floor (M bins each side), so moving
+    # it never truncates them
+    tail = margin + radar.pulse.response_table[1] * sp
+    lo_b = np.maximum(rb.min(axis=1) - reach - tail, blind)
+    hi_b = rb.max(axis=1) + reach + tail
+    shift = np.floor((lo_b - lo_b[0]) / sp).astype(np.int64)
+    start = lo_b[0] + shift * sp
+    nb = int(math.ceil(float(np.max(hi_b - start)) / sp)) + 1
+    if mode == "auto" and 2 * nb >= fixed.num_bins:
+        return fixed
+    return RangeWindow(2 * lo_b[0] / C0, nb, sp, shift)
 
 
 @dataclass
@@ -187,20 +224,25 @@ class Plan:
         return tuple(d for d in DOFS if any(d in c[1] for c in self.cases))
 
 
-def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections):
-    """Work and memory of a run [bytes, counts] (docs/errors.md)."""
+def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections, streamed=False):
+    """Work and memory of a run [bytes, counts] (docs/errors.md). ``streamed``: the echoes, raw IQ and
+    per-scatterer Doppler go to a result file block by block (``shipsim run``), so only a block of them is held
+    (all echoes still, for the incoherent spectrogram)."""
     from .process import stft_parameters
 
     pr = cfg.processing
     length, hop, nfft = stft_parameters(pr, npulses)
     frames = max(1, (npulses - length) // hop + 1)
     ncomp = cfg.motion.num_frequencies * ndirections
+    held = min(npulses, BLOCK_PULSES) if streamed else npulses  # pulses of echoes held per case
+    per = 1 if streamed else ncases
     est = {
-        "echo_bytes": npulses * nb * 16 * ncases,
-        "noise_bytes": npulses * nb * 16 if cfg.radar.noise else 0,
-        "doppler_bytes": npulses * nscat * 8 * ncases,
-        "motion_bytes": npulses * 6 * 8 * 2 * ncases,
-        "raw_bytes": npulses * (nb + num_samples_pulse) * 16 * ncases if cfg.outputs.raw_iq else 0,
+        "echo_bytes": (npulses * ncases if pr.range_bins == "incoherent" else held * per) * nb * 16,
+        "noise_bytes": min(npulses, BLOCK_PULSES) * nb * 16 * 2 if cfg.radar.noise else 0,
+        "doppler_bytes": held * per * nscat * 8,
+        "slow_time_bytes": npulses * 16 * ncases,
+        "motion_bytes": npulses * 6 * 8 * 3 * ncases,
+        "raw_bytes": held * per * (nb + num_samples_pulse) * 16 if cfg.outputs.raw_iq else 0,
         "spectrogram_cells": frames * nfft * ncases * (nb if pr.range_bins == "incoherent" else 1),
         "range_doppler_bytes": (min(pr.cpi_pulses, npulses) * nb * 24 * ncases if cfg.outputs.range_doppler
                                 else 0),
@@ -208,7 +250,11 @@ def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections):
         "motion_component_samples": float(ncomp) * npulses * ncases * 3,
         "rao_evaluations": float(ndirections) * 20001 * 2,
     }
+    raw_file = npulses * (nb + num_samples_pulse) * 8 * ncases if cfg.outputs.raw_iq else 0
+    est["file_bytes"] = (npulses * (nb * 8 + nscat * 4) * ncases + raw_file
+                         + est["spectrogram_cells"] * 4 + npulses * 6 * 8 * 2 * ncases)  # float32, uncompressed
     est["memory_bytes"] = (est["echo_bytes"] + est["noise_bytes"] + est["doppler_bytes"] + est["motion_bytes"]
+                           + est["slow_time_bytes"]
                            + est["raw_bytes"] + est["spectrogram_cells"] * 8 + est["range_doppler_bytes"])
     return est
 
@@ -239,8 +285,9 @@ def check_limits(est, npulses, nb, nscat, ncases):
 
 
 
-def plan(cfg):
-    """Build the cheap objects of a run and check its limits (see the module docstring). Returns :class:`Plan`."""
+def plan(cfg, streamed=False):
+    """Build the cheap objects of a run and check its limits (see the module docstring); ``streamed``: the run
+    writes its echoes to a result file as it goes (``shipsim run``; see :func:`estimate`). Returns :class:`Plan`."""
     from ..sea.spreading import direction_bins
     from ..ship.kinematics import ShipTrack
 
@@ -269,7 +316,7 @@ def plan(cfg):
     cases = cfg.run_cases
     ndir = direction_bins(math.radians(cfg.sea.heading_deg), cfg.sea.spreading, cfg.sea.spreading_s,
                           cfg.sea.num_directions)[0].size
-    est = estimate(cfg, npulses, window.num_bins, len(scat), len(cases), radar.pulse.num_samples, ndir)
+    est = estimate(cfg, npulses, window.num_bins, len(scat), len(cases), radar.pulse.num_samples, ndir, streamed)
     check_limits(est, npulses, window.num_bins, len(scat), len(cases))
     sea = build_sea_surface(cfg.sea, radar.carrier)
     ctx = BackendContext(radar=radar, scatterers=scat, sea=sea, scene=cfg.scene, hull_mesh=cfg.ship.hull_mesh,

@@ -46,7 +46,7 @@ def metrics_product(p, case):
     """Micro-Doppler measures (analytic and from the spectrogram) and the motion's standard deviations."""
     from ..radar import processing
 
-    met = processing.doppler_metrics(case["doppler"], p.scatterers.rcs)
+    met = case["stats"].result()  # processing.doppler_metrics, accumulated block by block
     sg = case["spectrogram"]
     met["spectrogram_extent_20db_hz"] = float(processing.spectrogram_spread(sg, 20.0)) if sg.t.size else 0.0
     disp = case["series"].displacement

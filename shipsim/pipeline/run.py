@@ -74,18 +74,20 @@ class RunResult:
         return to_dataset(self)
 
 
-def run(cfg, progress=None, keep_raw=None, plan=None):
+def run(cfg, progress=None, keep_raw=None, plan=None, sink=None):
     """Run a validated scenario (:class:`shipsim.config.Scenario`). Returns :class:`RunResult`.
 
     ``progress``: None, or a callable ``progress(done, total, message)`` with pulses done over all cases;
     ``keep_raw``: override ``outputs.raw_iq``; ``plan``: the :func:`shipsim.pipeline.build.plan` of ``cfg`` when
-    the caller has it already."""
+    the caller has it already; ``sink``: a :class:`shipsim.io.ResultWriter` (open) to stream the echoes and the
+    per-scatterer Doppler into block by block, in bounded memory (the cases' ``echo``, ``doppler`` and ``raw`` are
+    then None, except ``echo`` with ``processing.range_bins: incoherent``)."""
     t_start = time.perf_counter()
     if isinstance(cfg, dict):
         from ..config import validate
 
         cfg = validate(cfg)
-    p = plan if plan is not None and plan.cfg is cfg else _build.plan(cfg)
+    p = plan if plan is not None and plan.cfg is cfg else _build.plan(cfg, streamed=sink is not None)
     for n in p.notices:
         warnings.warn(n, NoticeWarning, stacklevel=2)
     total = p.num_pulses * len(p.cases)
@@ -111,29 +113,46 @@ def run(cfg, progress=None, keep_raw=None, plan=None):
 
     if hasattr(backend, "on_progress"):
         backend.on_progress = inner
+    from ..radar.processing import DopplerStats, slow_time_signal
+
+    keep = sink is None  # in memory, or streamed to the sink block by block
+    need_echo = keep or rb == "incoherent"  # the incoherent spectrogram needs every bin of every pulse
+    if sink is not None:
+        sink.define([c[0] for c in p.cases], P, nb, N, nb + p.radar.pulse.num_samples - 1 if want_raw else None,
+                    _build.BLOCK_PULSES)
     state = {}
     per_case = []
     for item in simulate(p, model, backend, raw_iq=want_raw, timings=timings):
         if isinstance(item, CaseMotion):
-            state = {"series": item.series, "echo": np.zeros((P, nb), complex), "doppler": np.zeros((P, N)),
-                     "raw": (np.zeros((P, nb + p.radar.pulse.num_samples - 1), complex) if want_raw else None)}
+            state = {"series": item.series, "echo": np.zeros((P, nb), complex) if need_echo else None,
+                     "doppler": np.zeros((P, N)) if keep else None, "stats": DopplerStats(),
+                     "slow_time": None if rb == "incoherent" else np.zeros(P, complex),
+                     "first_cpi": np.zeros((cpi, nb), complex),
+                     "raw": (np.zeros((P, nb + p.radar.pulse.num_samples - 1), complex) if want_raw and keep
+                             else None)}
             per_case.append(state)
             continue
         b = item
-        state["echo"][b.sl] = b.echo
-        state["doppler"][b.sl] = b.doppler
-        if b.raw is not None:
-            state["raw"][b.sl] = b.raw
+        if need_echo:
+            state["echo"][b.sl] = b.echo
+        if keep:
+            state["doppler"][b.sl] = b.doppler
+            if b.raw is not None:
+                state["raw"][b.sl] = b.raw
+        else:
+            sink.write_block(b.case, b.sl, b.echo, b.doppler, b.raw)
+        state["stats"].update(b.doppler, p.scatterers.rcs)
+        if state["slow_time"] is not None:
+            state["slow_time"][b.sl] = slow_time_signal(b.echo, rb)
+        if b.sl.start < cpi:
+            state["first_cpi"][b.sl.start:min(cpi, b.sl.stop)] = b.echo[: min(cpi, b.sl.stop) - b.sl.start]
         info["paths_dropped"] += b.paths_dropped
         done[0] += b.sl.stop - b.sl.start
         say(done[0], total, "")
     c0 = time.perf_counter()
-    from ..radar.processing import slow_time_signal
-
+    info["range_gate_offset"] = p.window.offsets(P, _build.BLOCK_PULSES)
     cases = []
     for (name, dofs), st in zip(p.cases, per_case):
-        st["slow_time"] = None if rb == "incoherent" else slow_time_signal(st["echo"], rb)
-        st["first_cpi"] = st["echo"][:cpi]
         for prod, fn in PRODUCTS.items():
             st[prod] = fn(p, st)
         msg = alias_message(p, name, st["metrics"])
@@ -144,9 +163,12 @@ def run(cfg, progress=None, keep_raw=None, plan=None):
         cases.append(CaseResult(name, list(dofs), s.displacement, s.velocity, st["echo"], st["doppler"],
                                 st["spectrogram"], st["rd"], st["raw"], st["metrics"],
                                 getattr(s, "rows_synthesized", 0)))
-    timings["process"] = time.perf_counter() - c0
-    timings["total"] = time.perf_counter() - t_start
     if hasattr(backend, "stats"):
         info["traced"] = int(backend.stats.get("solves", 0))
         info["backend_stats"] = dict(backend.stats)
-    return RunResult(cfg, p.t, p.window.ranges, p.scatterers, p.radar, cases, info, model, p.spectrum, p.rao)
+    res = RunResult(cfg, p.t, p.window.ranges, p.scatterers, p.radar, cases, info, model, p.spectrum, p.rao)
+    if sink is not None:
+        sink.finish(res)
+    timings["process"] = time.perf_counter() - c0
+    timings["total"] = time.perf_counter() - t_start
+    return res

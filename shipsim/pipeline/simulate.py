@@ -66,7 +66,7 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
     for k in ("motion", "paths", "echo"):
         timings.setdefault(k, 0.0)
     radar, win, scat, t = p.radar, p.window, p.scatterers, p.t
-    nb, tau0 = win.num_bins, win.tau0
+    nb = win.num_bins
     npulses = t.size
     mocomp = p.cfg.processing.motion_compensation
     ref_len, f_bulk = reference_track(p)
@@ -81,6 +81,7 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
         yield CaseMotion(ci, series)
         for s in range(0, npulses, step):
             sl = slice(s, min(npulses, s + step))
+            tau0 = win.block_tau0(s // step, radar.fs)  # the gate of this block
             c0 = time.perf_counter()
             pos, vel, ref, vref, R = scatterer_states(p.track, series, scat.positions, sl)
             block = PoseBlock(t[sl], pos, vel, ref, vref, R)

@@ -124,6 +124,43 @@ def doppler_metrics(f_analytic, weights=None):
             "max_abs_hz": float(np.abs(fv).max())}
 
 
+class DopplerStats:
+    """:func:`doppler_metrics` accumulated block by block (a long record need not be held): ``update(f, weights)``
+    with ``f`` [b, N] [Hz] (NaN where not visible), then ``result()``. The weighted mean and spread combine blocks by
+    Chan's pairwise update, so the result equals the one-pass value to rounding."""
+
+    def __init__(self):
+        self.w = self.mean = self.m2 = 0.0
+        self.lo, self.hi, self.amax = math.inf, -math.inf, 0.0
+
+    def update(self, f_analytic, weights=None):
+        f = np.asarray(f_analytic)
+        w = np.ones(f.shape[1]) if weights is None else np.asarray(weights, dtype=float)
+        ww = np.broadcast_to(w[None, :], f.shape)
+        finite = np.isfinite(f) & (ww > 0)
+        if not finite.any():
+            return self
+        fv, wv = f[finite], ww[finite]
+        wb = float(np.sum(wv))
+        mb = float(np.sum(fv * wv) / wb)
+        m2b = float(np.sum(wv * (fv - mb) ** 2))
+        tot = self.w + wb
+        d = mb - self.mean
+        self.m2 += m2b + d * d * self.w * wb / tot
+        self.mean += d * wb / tot
+        self.w = tot
+        self.lo, self.hi = min(self.lo, float(fv.min())), max(self.hi, float(fv.max()))
+        self.amax = max(self.amax, float(np.abs(fv).max()))
+        return self
+
+    def result(self):
+        """The dict of :func:`doppler_metrics`."""
+        if self.w == 0:
+            return {"extent_hz": 0.0, "rms_hz": 0.0, "max_abs_hz": 0.0}
+        return {"extent_hz": self.hi - self.lo, "rms_hz": math.sqrt(max(self.m2, 0.0) / self.w),
+                "max_abs_hz": self.amax}
+
+
 def _crossings(p, thr_db, step):
     """Outermost crossings of ``thr_db`` [dB] by the power ``p`` [dB] shape [F] sampled every ``step``, as
     (left, right) in units of ``step`` from sample 0; interpolated linearly in dB between neighbouring samples

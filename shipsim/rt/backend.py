@@ -68,6 +68,8 @@ class SionnaBackend:
     """
 
     name = "sionna"
+    #: optional callable(pulses traced so far in the block): progress within a block (traces are slow)
+    on_progress = None
 
     def __init__(self, context, spec_count_size=2**14, exclusion_pad=0.25, retrace=None):
         from ..backends.retrace import RetracePolicy
@@ -301,6 +303,8 @@ class SionnaBackend:
             self.stats["solve_s"] += t2 - t1
             self.stats["extract_s"] += time.perf_counter() - t2
             self.stats["solves"] += 1
+            if self.on_progress is not None:
+                self.on_progress(int(p) + 1)
         t3 = time.perf_counter()
         # every pulse: the bracketing traces' gains interpolated linearly, lengths and Doppler from the previous
         # trace's virtual sources and the pulse's own float64 point positions
