@@ -63,10 +63,16 @@ def _config(ds):
 def _spec_panel(ax, ds, k, title, dyn_db=40.0):
     """Spectrogram of case ``k`` in dB relative to its own peak, the analytic micro-Doppler of the three
     scatterers of largest spread overlaid (white)."""
-    p = 10 * np.log10(np.maximum(ds["spectrogram"].values[k].astype(float), 1e-300))
+    pw = ds["spectrogram"][k].values
+    tf = ds["frame"].values
+    g = -(-tf.size // MAX_ROWS)  # frames pooled per image column (max over the group: ridges stay visible)
+    if g > 1:
+        n = tf.size // g * g
+        pw = pw[:, :n].reshape(pw.shape[0], -1, g).max(axis=2)
+        tf = tf[:n].reshape(-1, g).mean(axis=1)
+    p = 10 * np.log10(np.maximum(pw.astype(float), 1e-300))
     vmax = p.max()
     f = ds["doppler"].values
-    tf = ds["frame"].values
     im = _image(ax, tf, f, p - vmax, -dyn_db, "viridis")
     step = _every(ds)
     dop = ds["doppler_analytic"][k, ::step].values.astype(float)
@@ -131,9 +137,8 @@ def radar_figure(ds, path, overwrite=False):
     p = 10 * np.log10(e + 1e-300)
     r = ds["range"].values
     im = _image(axes[0], r, ds["slow_time"].values[::step], p - p.max(), -60.0)
-    if "range_gate_offset" in ds and float(np.max(np.abs(ds["range_gate_offset"].values))) > 0:
-        axes[0].set_xlabel("range in the gate that follows the ship [m] (first pulse's ranges)")
-    axes[0].set_xlabel("range [m]")
+    moving = "range_gate_offset" in ds and float(np.max(np.abs(ds["range_gate_offset"].values))) > 0
+    axes[0].set_xlabel("range in the gate that follows the ship [m] (at t = 0)" if moving else "range [m]")
     axes[0].set_ylabel("time [s]")
     axes[0].set_title(f"range-time intensity, case '{name}'", fontsize=9)
     fig.colorbar(im, ax=axes[0], label="dB re. peak")

@@ -63,7 +63,9 @@ def test_long_record_is_planned_streamed_and_refused_in_memory(tmp_path, capsys)
     assert "3600000 pulses x" in capsys.readouterr().out
     cfg = config.load(p)
     pl = plan(cfg, streamed=True)
-    assert pl.window.moving and pl.window.num_bins < 100 and pl.estimates["memory_bytes"] < 2**31
+    nb = pl.window.num_bins
+    assert pl.window.moving and nb < 100
+    assert pl.estimates["echo_bytes"] == 1000 * nb * 16  # one block of echoes held, whatever the record length
     with pytest.raises(ConfigError, match=r"duration_s: the run needs about .* GiB .* above the limit 6 GiB"):
         scenario.run(cfg)
 

@@ -255,7 +255,7 @@ def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections, st
                          + est["spectrogram_cells"] * 4 + npulses * 6 * 8 * 2 * ncases)  # float32, uncompressed
     est["memory_bytes"] = (est["echo_bytes"] + est["noise_bytes"] + est["doppler_bytes"] + est["motion_bytes"]
                            + est["slow_time_bytes"]
-                           + est["raw_bytes"] + est["spectrogram_cells"] * 8 + est["range_doppler_bytes"])
+                           + est["raw_bytes"] + est["spectrogram_cells"] * 24 + est["range_doppler_bytes"])
     return est
 
 
