@@ -102,7 +102,9 @@ def spectrogram_figure(ds, path, overwrite=False):
     names = [str(c) for c in ds["case"].values]
     dofs = [str(d) for d in ds["case_dofs"].values] if "case_dofs" in ds.coords else [""] * len(names)
     n = len(names)
-    fig, axes = plt.subplots(1 + n, 1, figsize=(7.5, 2.6 * (1 + n)), layout="compressed", squeeze=False)
+    # a fixed layout: the layout engines cost more than the drawing itself (docs/benchmarks.md)
+    fig, axes = plt.subplots(1 + n, 1, figsize=(7.5, 2.6 * (1 + n)), squeeze=False)
+    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.45 / (1 + n), top=1 - 0.25 / (1 + n), hspace=0.55)
     axes = axes[:, 0]
     step = _every(ds)
     t = ds["slow_time"].values[::step]
@@ -131,7 +133,8 @@ def radar_figure(ds, path, overwrite=False):
     """Range-time intensity and range-Doppler map of the first case."""
     plt = pyplot()
     name = str(ds["case"].values[0])
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.15, top=0.9, wspace=0.3)
     step = _every(ds)
     e = ds["echo_re"][0, ::step].values.astype(float) ** 2 + ds["echo_im"][0, ::step].values.astype(float) ** 2
     p = 10 * np.log10(e + 1e-300)
@@ -164,7 +167,8 @@ def sea_figure(spectrum, speed, chi, rao, path, overwrite=False):
     lo, hi = spectrum.frequency_range(2e-3)
     hi = 1.5 * hi
     w = np.linspace(0.01, hi, 2000)
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.4), constrained_layout=True)
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.4))
+    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.15, top=0.9, wspace=0.28)
     axes[0].plot(w, spectrum(w), label="S(omega)")
     es = encounter_spectrum(spectrum, speed, chi, edges=np.linspace(0, max(hi, 0.1), 400))
     axes[0].step(es.centers, es.density, where="mid", label="S(omega_e) (binned, folded)")
