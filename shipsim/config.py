@@ -45,10 +45,11 @@ def unit_of(key):
     return ""
 
 
-def _spec(default, doc, kind="num", *, gt=None, ge=None, rng=None, choices=None, nullable=False, item=None):
+def _spec(default, doc, kind="num", *, gt=None, ge=None, le=None, rng=None, choices=None, nullable=False,
+          item=None):
     """A field: ``kind`` one of num, int, bool, str, list, choice, intstr; checks ``gt``, ``ge``, ``rng`` (lo, hi),
     ``choices`` (a tuple, or the name of a registry resolved when checked)."""
-    spec = {"kind": kind, "gt": gt, "ge": ge, "rng": rng, "choices": choices, "nullable": nullable, "item": item}
+    spec = {"kind": kind, "gt": gt, "ge": ge, "le": le, "rng": rng, "choices": choices, "nullable": nullable, "item": item}
     return Field(copy.deepcopy(default), description=doc, json_schema_extra={"shipsim": spec})
 
 
@@ -124,6 +125,8 @@ def check_value(value, spec):
             _fail(f"must be > {spec['gt']}, got {short_repr(value)}")
         if spec["ge"] is not None and not value >= spec["ge"]:
             _fail(f"must be >= {spec['ge']}, got {short_repr(value)}")
+        if spec.get("le") is not None and not value <= spec["le"]:
+            _fail(f"must be <= {spec['le']}, got {short_repr(value)}")
         if spec["rng"] is not None and not (spec["rng"][0] <= value <= spec["rng"][1]):
             _fail(f"must be in [{spec['rng'][0]}, {spec['rng'][1]}], got {short_repr(value)}")
     if kind == "num":
@@ -147,17 +150,19 @@ class Sea(_Section):
 
     sea_state: Optional[int] = _spec(4, "WMO sea state; sets Hs (and Tp for two-parameter spectra) from the "
                                         "sea-state table unless hs_m is given", "int", rng=(0, 9), nullable=True)
-    hs_m: Optional[float] = _spec(None, "significant wave height (instead of sea_state)", ge=0, nullable=True)
+    hs_m: Optional[float] = _spec(None, "significant wave height (instead of sea_state); at most 30 m, above any "
+                                        "recorded sea", ge=0, le=30, nullable=True)
     spectrum: str = _spec("ittc", "wave spectrum: ittc (modified Pierson-Moskowitz, Hs only, paper eq. 1), "
                                   "bretschneider or jonswap (Hs and Tp)", "choice", choices=SPECTRUM_KINDS)
     tp_s: Optional[float] = _spec(None, "peak period of a two-parameter spectrum (default: the sea-state table)",
-                                  gt=0, nullable=True)
+                                  gt=0, le=40, nullable=True)
     gamma: float = _spec(3.3, "JONSWAP peak enhancement factor", rng=(1, 10))
     heading_deg: float = _spec(45.0, "encounter angle chi of the waves: 0 head seas, 90 beam seas from "
                                      "starboard, 180 following seas (docs/conventions.md)", rng=(-360, 360))
     spreading: str = _spec("none", "directional spreading: none (long-crested), cos2s or cos2", "choice",
                            choices=SPREADING_KINDS)
-    spreading_s: float = _spec(10.0, "cos-2s spreading exponent s", gt=0)
+    spreading_s: float = _spec(10.0, "cos-2s spreading exponent s (swell ~ 75; 1000 is all but long-crested)",
+                               gt=0, le=1000)
     num_directions: int = _spec(15, "direction bins of a spread sea", "int", rng=(1, 181))
     reflect: bool = _spec(False, "the sea surface reflects (multipath) in the image_method and sionna backends",
                           "bool")
@@ -352,6 +357,8 @@ class Scenario(_Section):
             return None
         if not isinstance(v, list):
             _fail(f"must be a list of cases, got {short_repr(v)}")
+        if not v:
+            _fail("must list at least one case (or leave cases out for one case 'all' with motion.dofs), got []")
         for i, c in enumerate(v):
             if not isinstance(c, (dict, Case)):
                 raise PydanticCustomError("shipsim_item", "{msg}", {"msg": "must be a mapping with name and dofs, "
@@ -577,6 +584,8 @@ def reference_markdown():
             parts.append(f"> {spec['gt']}")
         if spec["ge"] is not None:
             parts.append(f">= {spec['ge']}")
+        if spec.get("le") is not None:
+            parts.append(f"<= {spec['le']}")
         if spec["rng"] is not None:
             parts.append(f"[{spec['rng'][0]}, {spec['rng'][1]}]")
         if spec.get("item") == "dof":

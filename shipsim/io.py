@@ -158,12 +158,16 @@ class ResultWriter:
         check_writable(self.path, self.overwrite)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         clean_stale(self.path, max_age_s=60.0)
-        fd, self.tmp = tempfile.mkstemp(prefix=f".{self.path.name}.{os.getpid()}.", suffix=".tmp",
-                                        dir=self.path.parent)
-        os.close(fd)
-        import h5netcdf
+        try:
+            fd, self.tmp = tempfile.mkstemp(prefix=f".{self.path.name}.{os.getpid()}.", suffix=".tmp",
+                                            dir=self.path.parent)
+            os.close(fd)
+            import h5netcdf
 
-        self.f = h5netcdf.File(self.tmp, "w")
+            self.f = h5netcdf.File(self.tmp, "w")
+        except BaseException:  # Ctrl-C while opening: __exit__ will not run, so clean up here
+            self.__exit__(None, None, None)
+            raise
         return self
 
     def define(self, cases, npulses, nbins, nscat, nraw=None, block=1000):

@@ -206,6 +206,8 @@ class ClosedFormRAO:
         return out
 
 
+#: largest RAO amplitude a table may give [m/m or rad/m] (573 deg/m; real ships stay far below)
+MAX_RAO_AMPLITUDE = 10.0
 _FREQ_COLS = {"omega_rad_s": 1.0, "frequency_hz": 2 * math.pi, "period_s": None}
 _AMP_COLS = ("amplitude_si", "amplitude_deg_per_m")
 _PHASE_COLS = {"phase_deg": math.pi / 180, "phase_rad": 1.0}
@@ -276,13 +278,16 @@ def load_rao_table(path):
     if not path.is_file():
         raise ConfigError(f"{path}: RAO table not found")
     try:
-        with path.open(newline="", encoding="utf-8") as fh:
+        with path.open(newline="", encoding="utf-8-sig") as fh:  # a spreadsheet's byte-order mark is accepted
             rows = list(csv.reader(row for row in fh if row.strip() and not row.lstrip().startswith("#")))
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not a text CSV file in UTF-8") from None
     if not rows:
         raise ConfigError(f"{path}: RAO table is empty")
     head = [h.strip() for h in rows[0]]
+    dup = sorted({h for h in head if head.count(h) > 1})
+    if dup:
+        raise ConfigError(f"{path}:1: duplicated column {dup[0]!r} in header {head}")
     fcol = [c for c in head if c in _FREQ_COLS]
     acol = [c for c in head if c in _AMP_COLS]
     pcol = [c for c in head if c in _PHASE_COLS]
@@ -296,6 +301,7 @@ def load_rao_table(path):
             raise ConfigError(f"{path}: missing column '{c}' in header {head}")
     idx = {c: head.index(c) for c in head}
     data = {}
+    raw_heading = {}
     for lineno, row in enumerate(rows[1:], start=2):
         if len(row) != len(head):
             raise ConfigError(f"{path}:{lineno}: expected {len(head)} fields, got {len(row)}")
@@ -320,9 +326,17 @@ def load_rao_table(path):
             raise ConfigError(f"{path}:{lineno}: column {acol[0]} must be >= 0, got {amp!r}")
         if acol[0] == "amplitude_deg_per_m" and dof in ROTATIONS:
             amp = math.radians(amp)
+        if amp > MAX_RAO_AMPLITUDE:
+            raise ConfigError(f"{path}:{lineno}: column {acol[0]} is implausibly large ({vals[acol[0]]:g}; at most "
+                              f"{MAX_RAO_AMPLITUDE:g} m/m or rad/m)")
         ph = vals[pcol[0]] * _PHASE_COLS[pcol[0]]
         hd = math.radians(vals["heading_deg"]) % (2 * math.pi)
-        data.setdefault(dof, {}).setdefault(round(hd, 12), []).append((w, amp * np.exp(1j * ph), lineno))
+        key = round(hd, 12)
+        first = raw_heading.setdefault((dof, key), (vals["heading_deg"], lineno))
+        if first[0] != vals["heading_deg"]:
+            raise ConfigError(f"{path}:{lineno}: heading {vals['heading_deg']:g} deg is the same direction as "
+                              f"{first[0]:g} deg on line {first[1]} (headings are periodic); give one of them")
+        data.setdefault(dof, {}).setdefault(key, []).append((w, amp * np.exp(1j * ph), lineno))
     omega_ref = None
     headings = None
     values = {}

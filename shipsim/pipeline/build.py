@@ -336,11 +336,16 @@ def build_motion(p):
     from ..motion.synthesis import synthesize_motion
 
     cfg = p.cfg
-    return _as_config_error("motion", synthesize_motion, p.spectrum, p.rao, cfg.ship.speed_kn * KNOT,
+    model = _as_config_error("motion", synthesize_motion, p.spectrum, p.rao, cfg.ship.speed_kn * KNOT,
                             math.radians(cfg.sea.heading_deg), dofs=p.dofs,
                             num_frequencies=cfg.motion.num_frequencies, spreading=cfg.sea.spreading,
                             spreading_s=cfg.sea.spreading_s, num_directions=cfg.sea.num_directions,
                             rng=p.streams["motion"])
+    if not (np.all(np.isfinite(model.coef)) and np.all(np.isfinite(model.omega_e))):
+        src = f"ship.rao_table ({cfg.ship.rao_table})" if cfg.ship.rao_table else "ship (closed-form RAOs)"
+        raise ConfigError(f"{src}: the motion model is not finite for this sea (sea.hs_m / sea.sea_state, "
+                          f"sea.spreading_s): check the RAO amplitudes and the sea")
+    return model
 
 
 def build_backend(p):

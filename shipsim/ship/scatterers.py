@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ConfigError, short_repr
 
 
 class SubmergedScatterersWarning(UserWarning):
@@ -167,11 +167,9 @@ def load_scatterers(path, num_points=None, rcs_total=None, seed=0):
 def _load(path, num_points, rcs_total, seed):
     suf = path.suffix.lower()
     if suf in (".yaml", ".yml"):
-        import yaml
-        try:
-            doc = yaml.safe_load(path.read_text())
-        except yaml.YAMLError as e:
-            raise ConfigError(f"{path}: not valid YAML ({str(e).splitlines()[0]})") from None
+        from ..yamlio import read_yaml
+
+        doc = read_yaml(path, "scatterer file")  # duplicate keys, alias bombs, deep nesting refused
         items = doc.get("scatterers") if isinstance(doc, dict) else None
         if not isinstance(items, list):
             raise ConfigError(f"{path}: expected a top-level 'scatterers' list")
@@ -183,7 +181,8 @@ def _load(path, num_points, rcs_total, seed):
                 nrm.append((float(it.get("nx", 0)), float(it.get("ny", 0)), float(it.get("nz", 1))))
                 lobe.append(float(it.get("lobe_exponent", 0)))
             except (KeyError, TypeError, ValueError, AttributeError):
-                raise ConfigError(f"{path}: scatterers[{i}] needs numeric x_m, y_m, z_m, rcs_m2, got {it!r}") from None
+                raise ConfigError(f"{path}: scatterers[{i}] needs numeric x_m, y_m, z_m, rcs_m2, got "
+                                  f"{short_repr(it)}") from None
             lab.append(str(it.get("label", "point")))
         has = any(("lobe_exponent" in it) for it in items)
         for i, it in enumerate(items):
@@ -192,9 +191,12 @@ def _load(path, num_points, rcs_total, seed):
         return ScattererSet(np.array(pts), np.array(rcs), lab, str(path), np.array(nrm) if has else None,
                             np.array(lobe) if has else None)
     if suf == ".csv":
-        with path.open(newline="") as fh:
+        with path.open(newline="", encoding="utf-8-sig") as fh:  # a spreadsheet's byte-order mark is accepted
             rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
         head = [h.strip() for h in rows[0]] if rows else []
+        dup = sorted({h for h in head if head.count(h) > 1})
+        if dup:
+            raise ConfigError(f"{path}:1: duplicated column {dup[0]!r} in header {head}")
         for c in ("x_m", "y_m", "z_m", "rcs_m2"):
             if c not in head:
                 raise ConfigError(f"{path}: missing column '{c}' in header {head}")
