@@ -120,7 +120,7 @@ def cmd_run(args):
     if cfg.outputs.figures:
         from . import plotting
 
-        with io.open_result(files["result"]) as ds:
+        with io.ResultView(files["result"]) as ds:  # reads only what the figures draw
             plotting.all_figures(ds, out, overwrite=args.overwrite, spectrum=res.spectrum, rao=res.rao)
     print(f"shipsim: {cfg.name}: {res.info['num_pulses']} pulses x {res.info['num_range_bins']} range bins, "
           f"{res.info['num_scatterers']} scatterers, backend {cfg.backend}, "
@@ -156,13 +156,14 @@ def cmd_plot(args):
     if not path.is_file():
         raise ShipsimError(f"{path}: result file not found")
     try:
-        ds = io.read_result(path)
+        ds = io.ResultView(path)
     except Exception as e:  # noqa: BLE001 - any reader failure is a bad file
         raise ShipsimError(f"{path}: not a shipsim result file ({type(e).__name__})") from None
-    if "resolved_config_json" not in ds.attrs:
-        raise ShipsimError(f"{path}: not a shipsim result file (no resolved_config_json attribute)")
-    out = _check_out(args.out or path.parent)
-    files = plotting.all_figures(ds, out, overwrite=args.overwrite)
+    with ds:
+        if "resolved_config_json" not in ds.attrs:
+            raise ShipsimError(f"{path}: not a shipsim result file (no resolved_config_json attribute)")
+        out = _check_out(args.out or path.parent)
+        files = plotting.all_figures(ds, out, overwrite=args.overwrite)
     for p in files.values():
         print(f"  wrote {p}")
     return 0

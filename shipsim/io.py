@@ -374,6 +374,67 @@ def write_result(result, path, overwrite=False):
     return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding(ds)), overwrite)
 
 
+def _decode(a):
+    a = np.asarray(a)
+    if a.dtype == object or a.dtype.kind == "S":
+        return np.asarray([x.decode() if isinstance(x, bytes) else str(x) for x in a.ravel()], dtype=str).reshape(
+            a.shape)
+    return a
+
+
+class _Values:
+    def __init__(self, a):
+        self.values = _decode(a)
+
+
+class _Variable:
+    def __init__(self, v):
+        self._v = v
+        self.attrs = dict(v.attrs)
+        self.dims = tuple(v.dimensions)
+
+    def __getitem__(self, key):
+        return _Values(self._v[key])
+
+    @property
+    def values(self):
+        return _decode(self._v[...])
+
+
+class ResultView:
+    """A result file opened read-only without xarray (what the figures of ``shipsim run`` and ``shipsim plot``
+    need, at a fraction of xarray's import time): ``view["name"][index].values``, ``view["name"].values``,
+    ``view.sizes``, ``view.attrs``, ``"name" in view``, ``view.coords``. Reads only what is indexed."""
+
+    def __init__(self, path):
+        import h5netcdf
+
+        self._f = h5netcdf.File(path, "r")
+        self.attrs = dict(self._f.attrs)
+        self.sizes = {k: d.size for k, d in self._f.dimensions.items()}
+
+    def __getitem__(self, name):
+        return _Variable(self._f[name])
+
+    def __contains__(self, name):
+        return name in self._f.variables
+
+    @property
+    def coords(self):
+        aux = str(self.attrs.get("coordinates", "")).split()
+        return set(self.sizes) & set(self._f.variables) | set(aux)
+
+    def close(self):
+        self._f.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+
 def open_result(path):
     """Open a result file lazily with xarray (a context manager; data is read when indexed)."""
     import xarray as xr

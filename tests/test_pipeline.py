@@ -112,6 +112,12 @@ def test_streamed_file_equals_in_memory_dataset(tmp_path):
     assert set(ds.coords) == set(mem.coords)
     assert ds.attrs["resolved_config_json"] == mem.attrs["resolved_config_json"]
     assert not list(tmp_path.glob(".*.tmp"))
+    # the light reader of the figures gives the same values as xarray
+    with io.ResultView(tmp_path / "s.nc") as v:
+        for name in ("echo_re", "spectrogram", "case", "case_dofs", "scatterer_label", "range_gate_offset"):
+            np.testing.assert_array_equal(v[name].values, ds[name].values, err_msg=name)
+        np.testing.assert_array_equal(v["doppler_analytic"][1, ::7].values, ds["doppler_analytic"].values[1, ::7])
+        assert v.sizes["slow_time"] == ds.sizes["slow_time"] and {"case_dofs", "range"} <= v.coords
 
 
 def test_doppler_stats_equal_one_pass_metrics():

@@ -113,6 +113,12 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
                 else:
                     noise_c = compressed_noise_fast(rng, b, nb, radar.pulse, radar.noise_power)
                 echo += noise_c
+            if not np.all(np.isfinite(echo)):  # never data in a result file: name what can cause it
+                from ..errors import ConfigError
+
+                k = sl.start + int(np.argmax(~np.all(np.isfinite(echo), axis=1)))
+                raise ConfigError(f"ship.scatterers: the echo of case {p.cases[ci][0]!r} is not finite at pulse {k} "
+                                  "(check the scatterer positions and RCS, the RAOs and the radar values)")
             if mocomp:
                 echo = motion_compensate(echo, ref_len[sl], radar.wavelength)
                 dop -= f_bulk[sl, None]
