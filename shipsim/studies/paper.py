@@ -118,8 +118,8 @@ def main(args):
              f"Seeds {', '.join(map(str, SEEDS))}; figures use seed {SEEDS[0]}.", "",
              "Measures: *extent* = max - min of the analytic micro-Doppler -(2/lambda) dR/dt over all scatterers "
              "and pulses after motion compensation to the ship's mean track; *rms* = RCS-weighted rms spread; "
-             "*-20 dB extent* = median over spectrogram frames of the Doppler span within 20 dB of the frame's "
-             "peak; *f_motion* = dominant frequency of the motion that drives the case.", "",
+             "*-20 dB spread* = the spectrogram's micro-Doppler spread within 20 dB of its peak, the window's own "
+             "lobe removed (`shipsim.radar.processing.spectrogram_spread`: a pure tone reads 0); *f_motion* = dominant frequency of the motion that drives the case.", "",
              "## The paper's statements", "", "| statement | holds | figures |", "|---|---|---|"]
     for name, ok, fig in checks:
         lines.append(f"| {name} | {'yes' if ok else '**no**'} | {fig} |")
@@ -139,7 +139,7 @@ def main(args):
               "this model gives, not a tuned result. A stiffer or lighter-damped roll (ship.roll_period_s, "
               "ship.roll_damping) moves roll up in frequency.", ""]
     lines += ["", "## Per case and seed", "",
-              "| sea state | seed | case | extent [Hz] | rms [Hz] | -20 dB extent [Hz] | roll std [deg] | "
+              "| sea state | seed | case | extent [Hz] | rms [Hz] | -20 dB spread [Hz] | roll std [deg] | "
               "pitch std [deg] | f_motion [Hz] | ref. SNR [dB] |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['sea_state']} | {r['seed']} | {r['case']} | {r['extent']:.2f} | {r['rms']:.2f} | "
