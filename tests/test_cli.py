@@ -146,3 +146,14 @@ def test_scene_command_matches_committed_scene(tmp_path):
     for rel in ("landing_craft.xml", "meshes/lcu1610.ply", "meshes/sea.ply"):
         assert (tmp_path / rel).read_bytes() == (ROOT / "scenes" / rel).read_bytes(), rel
     assert main(["scene", "--out", str(tmp_path)]) == 2  # no silent overwrite
+
+
+@pytest.mark.rt
+def test_bench_accuracy_quick_runs(tmp_path):
+    """The accuracy study runs its methods in worker processes by module name: a moved module must still run."""
+    pytest.importorskip("sionna.rt")
+    out = tmp_path / "acc.md"
+    assert main(["bench", "accuracy", "--quick", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "Sionna adaptive (default)" in text and "analytic image method" in text
+    assert (tmp_path / "figures" / "accuracy.png").is_file() or list(tmp_path.rglob("*.png"))

@@ -66,7 +66,7 @@ def bench_accuracy(args):
     tmp = Path(tempfile.mkdtemp(prefix="shipsim_acc_"))
     for i, (name, opts) in enumerate(METHODS):
         f = tmp / f"m{i}.npz"
-        r = subprocess.run([sys.executable, "-m", "shipsim.accuracy", json.dumps(opts), str(f), str(duration)],
+        r = subprocess.run([sys.executable, "-m", "shipsim.studies.accuracy", json.dumps(opts), str(f), str(duration)],
                            capture_output=True, text=True, env=dict(os.environ))
         if r.returncode != 0:
             raise RuntimeError(f"accuracy worker {name!r} failed: {r.stderr[-2000:]}")
