@@ -151,7 +151,6 @@ def test_scene_command_matches_committed_scene(tmp_path):
 @pytest.mark.rt
 def test_bench_accuracy_quick_runs(tmp_path):
     """The accuracy study runs its methods in worker processes by module name: a moved module must still run."""
-    pytest.importorskip("sionna.rt")
     out = tmp_path / "acc.md"
     assert main(["bench", "accuracy", "--quick", "--out", str(out)]) == 0
     text = out.read_text()
