@@ -151,6 +151,17 @@ def test_scene_command_matches_committed_scene(tmp_path):
 @pytest.mark.rt
 def test_bench_accuracy_quick_runs(tmp_path):
     """The accuracy study runs its methods in worker processes by module name: a moved module must still run."""
+    import os
+
+    try:
+        from shipsim.rt.llvm import init_mitsuba
+
+        init_mitsuba()  # before drjit is imported: it picks the libLLVM
+        import sionna.rt  # noqa: F401
+    except Exception as e:  # noqa: BLE001
+        if os.environ.get("CI"):
+            raise
+        pytest.skip(f"Sionna RT not available: {e}")
     out = tmp_path / "acc.md"
     assert main(["bench", "accuracy", "--quick", "--out", str(out)]) == 0
     text = out.read_text()
