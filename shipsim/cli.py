@@ -94,6 +94,20 @@ def _load(arg):
     return config.load(scenario_path(arg))
 
 
+def _start_figures(cfg, p, out, overwrite):
+    """The run's figures started in a child process before the first pulse (plotting.FigureJob: matplotlib is
+    imported and the sea figure drawn while the run goes), or None (no figures, or no os.fork)."""
+    if not cfg.outputs.figures:
+        return None
+    from . import plotting
+    from .constants import KNOT
+    from .pipeline.build import PendingBEM
+
+    rao = None if isinstance(p.rao, PendingBEM) else p.rao  # a pending solve happens in the run, not twice
+    return plotting.start_figures(cfg.name, out, overwrite, spectrum=p.spectrum, speed=cfg.ship.speed_kn * KNOT,
+                                  chi=math.radians(cfg.sea.heading_deg), rao=rao)
+
+
 def cmd_run(args):
     from . import io
     from .pipeline import build
@@ -110,14 +124,21 @@ def cmd_run(args):
         _check_space(out, p.estimates["file_bytes"])
         bar = _Bar(cfg.name, not args.quiet and (sys.stderr.isatty() or args.progress))
         out.mkdir(parents=True, exist_ok=True)
+        job = _start_figures(cfg, p, out, args.overwrite)
         try:
             # echoes stream into the result file block by block: memory stays bounded for any record length
             with io.ResultWriter(files["result"], overwrite=args.overwrite) as sink:
                 res = run(cfg, progress=bar, plan=p, sink=sink)
+        except BaseException:
+            if job is not None:
+                job.cancel()
+            raise
         finally:
             bar.close()
     _show_warnings(caught)
-    if cfg.outputs.figures:
+    if job is not None:
+        job.draw(files["result"])
+    elif cfg.outputs.figures:
         from . import plotting
 
         with io.ResultView(files["result"]) as ds:  # reads only what the figures draw

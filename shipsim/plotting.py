@@ -179,6 +179,11 @@ def radar_figure(ds, path, overwrite=False):
 def sea_figure(spectrum, speed, chi, rao, path, overwrite=False):
     """Wave spectrum and encounter spectrum; RAO amplitude and phase of heave, roll, pitch, yaw. ``speed`` [m/s],
     ``chi`` encounter angle [rad]."""
+    return save_figure(_sea_figure(spectrum, speed, chi, rao), path, overwrite)
+
+
+def _sea_figure(spectrum, speed, chi, rao):
+    """The Figure of :func:`sea_figure`."""
     from .sea.encounter import encounter_spectrum
 
     lo, hi = spectrum.frequency_range(2e-3)
@@ -207,7 +212,7 @@ def sea_figure(spectrum, speed, chi, rao, path, overwrite=False):
     axes[2].set_xlabel("wave frequency [rad/s]")
     axes[2].set_ylabel("phase [deg]")
     axes[2].set_title("RAO phase (to the crest at the reference point)", fontsize=9)
-    return save_figure(fig, path, overwrite)
+    return fig
 
 
 def figure_files(name, out):
@@ -274,21 +279,34 @@ def all_figures(ds, out, overwrite=False, spectrum=None, rao=None):
     a forked child process at the same time as the spectrograms."""
     from pathlib import Path
 
-    from .config import validate
     from .constants import KNOT
-    from .pipeline.build import build_ship, build_spectrum
 
     cfg = _config(ds)
     files = figure_files(cfg["name"], Path(out))
     if spectrum is None or rao is None:
-        sc = validate({k: v for k, v in cfg.items() if k not in ("cases",)})
-        spectrum = build_spectrum(sc.sea)
-        rao = build_ship(sc.ship, sc.scene)[1]
+        spectrum, rao = _sea_inputs(cfg)
 
-    def others():
-        radar_figure(ds, files["radar"], overwrite)
+    def sea():
         sea_figure(spectrum, cfg["ship"]["speed_kn"] * KNOT, math.radians(cfg["sea"]["heading_deg"]), rao,
                    files["sea"], overwrite)
+
+    return _draw(ds, files, overwrite, sea)
+
+
+def _sea_inputs(cfg):
+    """(spectrum, RAOs) of a stored resolved config (the sea figure's inputs)."""
+    from .config import validate
+    from .pipeline.build import build_ship, build_spectrum
+
+    sc = validate({k: v for k, v in cfg.items() if k not in ("cases",)})
+    return build_spectrum(sc.sea), build_ship(sc.ship, sc.scene)[1]
+
+
+def _draw(ds, files, overwrite, sea):
+    """The spectrogram figure here; the radar figure and ``sea()`` in a forked child with :data:`PARALLEL`."""
+    def others():
+        radar_figure(ds, files["radar"], overwrite)
+        sea()
 
     if not PARALLEL:
         spectrogram_figure(ds, files["spectrograms"], overwrite)
@@ -310,6 +328,95 @@ def all_figures(ds, out, overwrite=False, spectrum=None, rao=None):
         raise
     wait()
     return files
+
+
+class FigureJob:
+    """The figures of a run drawn by a child process forked before the run (:func:`start_figures`).
+
+    While the run goes, the child imports matplotlib and renders the sea figure in memory (it needs only the sea
+    and the RAOs); :meth:`draw` hands it the finished result file, and it draws the spectrograms there and the
+    radar figure in a grandchild, side by side, as :func:`all_figures` does. The files are those
+    :func:`all_figures` writes for that result (tested pixel for pixel). :meth:`cancel` (the run failed or was
+    interrupted) makes the child exit without writing anything."""
+
+    def __init__(self, wait, go):
+        self._wait, self._go = wait, go
+
+    def draw(self, result):
+        """Draw the figures of the finished result file ``result``; returns when they are written, raising what
+        the child raised (:func:`_forked`'s rules)."""
+        go, self._go = self._go, None
+        try:
+            os.write(go, os.fsencode(str(result)))
+        except BrokenPipeError:  # the child has already stopped: wait() reports why
+            pass
+        finally:
+            os.close(go)
+        self._wait()
+
+    def cancel(self):
+        """Stop the child without drawing anything and reap it (its errors are not reported)."""
+        if self._go is None:
+            return
+        os.close(self._go)
+        self._go = None
+        try:
+            self._wait()
+        except BaseException:  # noqa: BLE001 - the run's own error is the one to report
+            pass
+
+
+def start_figures(name, out, overwrite=False, spectrum=None, speed=0.0, chi=0.0, rao=None):
+    """Start drawing the figures of the run ``name`` (files :func:`figure_files` in ``out``) before it runs:
+    a :class:`FigureJob`, or None without :data:`PARALLEL` (then call :func:`all_figures` after the run).
+    ``spectrum`` and ``rao`` (the run's sea and RAOs; ``speed`` [m/s], ``chi`` encounter angle [rad]) let the
+    child render the sea figure while the run goes; without them it is drawn from the result file's config.
+    Refuses an existing figure (without ``overwrite``) here, before the run."""
+    from pathlib import Path
+
+    files = figure_files(name, Path(out))
+    for p in files.values():
+        check_writable(p, overwrite)
+    if not PARALLEL:
+        return None
+    r, w = os.pipe()
+
+    def child():
+        os.close(w)
+        import matplotlib.backends.backend_agg  # noqa: F401 - while the parent simulates
+        import matplotlib.figure  # noqa: F401
+
+        png = _png(_sea_figure(spectrum, speed, chi, rao)) if spectrum is not None and rao is not None else None
+        msg = b"".join(iter(lambda: os.read(r, 65536), b""))
+        os.close(r)
+        if not msg:  # the run stopped: nothing is drawn
+            return
+        from .io import ResultView
+
+        with ResultView(os.fsdecode(msg)) as ds:
+            if png is None:
+                all_figures(ds, out, overwrite)
+            else:
+                _draw(ds, files, overwrite,
+                      lambda: atomic_write(files["sea"], lambda tmp: Path(tmp).write_bytes(png), overwrite))
+
+    try:
+        wait = _forked(child)
+    except BaseException:
+        os.close(w)
+        raise
+    finally:
+        os.close(r)
+    return FigureJob(wait, w)
+
+
+def _png(fig):
+    """The PNG bytes :func:`save_figure` would write for ``fig``."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=DPI, format="png")
+    return buf.getvalue()
 
 
 def clutter_figure(rows, path, overwrite=False):

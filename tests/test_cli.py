@@ -202,3 +202,41 @@ def test_figures_drawn_side_by_side_equal_serial_ones(tmp_path, monkeypatch, cap
     monkeypatch.setattr(plotting, "radar_figure", broken)
     with io.ResultView(nc) as ds, pytest.raises(RuntimeError, match="ValueError: no radar today"):
         plotting.all_figures(ds, tmp_path / "c")
+
+
+@pytest.mark.filterwarnings("ignore:Degrees of freedom")
+def test_run_draws_its_figures_in_a_child_started_before_the_run(tmp_path, monkeypatch, capsys):
+    """shipsim run starts its figures in a child process before the first pulse (plotting.FigureJob): the PNGs
+    are those shipsim plot draws serially from the result file; a cancelled job writes nothing; a failure in the
+    child is reported by the parent."""
+    from PIL import Image
+
+    from shipsim import plotting
+
+    p = _write(tmp_path, TINY.replace("figures: false", "figures: true"))
+    started = []
+    real = plotting.start_figures
+    monkeypatch.setattr(plotting, "start_figures", lambda *a, **k: started.append(k) or real(*a, **k))
+    assert main(["run", str(p), "--out", str(tmp_path / "a"), "--quiet"]) == 0
+    assert len(started) == 1 and started[0]["rao"] is not None  # the sea figure was rendered during the run
+    monkeypatch.setattr(plotting, "PARALLEL", False)
+    assert main(["plot", str(tmp_path / "a" / "tiny.nc"), "--out", str(tmp_path / "serial")]) == 0
+    for kind, f in plotting.figure_files("tiny", tmp_path / "a").items():
+        np.testing.assert_array_equal(np.asarray(Image.open(f)), np.asarray(Image.open(tmp_path / "serial" / f.name)),
+                                      err_msg=kind)
+    monkeypatch.setattr(plotting, "PARALLEL", True)
+    cfg = config.load(p)
+    spectrum, rao = plotting._sea_inputs(cfg.to_dict())
+    job = plotting.start_figures("tiny", tmp_path / "b", spectrum=spectrum, rao=rao)
+    job.cancel()
+    assert not (tmp_path / "b").exists() or list((tmp_path / "b").iterdir()) == []
+
+    def broken(*a, **k):
+        raise ValueError("no spectrogram today")
+
+    monkeypatch.setattr(plotting, "spectrogram_figure", broken)
+    job = plotting.start_figures("tiny", tmp_path / "c", spectrum=spectrum, rao=rao)
+    with pytest.raises(RuntimeError, match="ValueError: no spectrogram today"):
+        job.draw(tmp_path / "a" / "tiny.nc")
+    with pytest.raises(Exception, match="tiny_spectrograms.png: exists"):  # refused before the run, here
+        plotting.start_figures("tiny", tmp_path / "a")

@@ -106,9 +106,10 @@ sys.exit(0)
     assert not list(tmp_path.glob(".*.tmp"))
 
 
-def test_ctrl_c_during_a_run_exits_130_and_leaves_nothing(tmp_path):
+@pytest.mark.parametrize("figures", ["false", "true"])  # true: the figure child is alive when Ctrl-C comes
+def test_ctrl_c_during_a_run_exits_130_and_leaves_nothing(tmp_path, figures):
     p = tmp_path / "s.yaml"
-    p.write_text("duration_s: 60\nmotion: {num_frequencies: 50}\noutputs: {figures: false}\n")
+    p.write_text(f"duration_s: 60\nmotion: {{num_frequencies: 50}}\noutputs: {{figures: {figures}}}\n")
     out = tmp_path / "o"
     proc = subprocess.Popen([sys.executable, "-m", "shipsim", "run", str(p), "--out", str(out), "--quiet"],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
