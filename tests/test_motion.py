@@ -481,10 +481,14 @@ def test_table_fast_reader_equals_row_reader(tmp_path, freq, amp, phase, speed):
                     lines.append(",".join(row + ([f"{u:g}"] if speed else [])))
     p = tmp_path / "t.csv"
     p.write_text("\n".join(lines) + "\n")
-    for path in (p, bem.DEFAULT_TABLE):
+    q = tmp_path / "quoted.csv"  # quoted fields and blank padding: the row reader's CSV rules, the same table
+    q.write_text("\n".join([lines[0]] + [f'"{r.split(",", 1)[0]}" ,' + r.split(",", 1)[1] for r in lines[1:]]) + "\n")
+    for path in (p, q, bem.DEFAULT_TABLE):
         a, b = load_rao_table(path), load_rao_table(path, _fast=False)
         assert np.array_equal(a.omega, b.omega) and np.array_equal(a.heading, b.heading)
         assert (a.speed is None) == (b.speed is None) and (a.speed is None or np.array_equal(a.speed, b.speed))
         assert sorted(a.values) == sorted(b.values)
         for d in a.values:
             assert np.array_equal(a.values[d], b.values[d]), d
+    a, b = load_rao_table(p), load_rao_table(q)
+    assert all(np.array_equal(a.values[d], b.values[d]) for d in a.values) and sorted(a.values) == sorted(b.values)

@@ -324,12 +324,12 @@ def load_rao_table(path, _fast=True):
         raise ConfigError(f"{path}: RAO table not found")
     try:
         with path.open(newline="", encoding="utf-8-sig") as fh:  # a spreadsheet's byte-order mark is accepted
-            rows = list(csv.reader(row for row in fh if row.strip() and not row.lstrip().startswith("#")))
+            lines = [row for row in fh if row.strip() and not row.lstrip().startswith("#")]
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not a text CSV file in UTF-8") from None
-    if not rows:
+    if not lines:
         raise ConfigError(f"{path}: RAO table is empty")
-    head = [h.strip() for h in rows[0]]
+    head = [h.strip() for h in next(csv.reader(lines[:1]))]
     dup = sorted({h for h in head if head.count(h) > 1})
     if dup:
         raise ConfigError(f"{path}:1: duplicated column {dup[0]!r} in header {head}")
@@ -347,9 +347,10 @@ def load_rao_table(path, _fast=True):
     idx = {c: head.index(c) for c in head}
     has_speed = "speed_m_s" in head
     if _fast:
-        table = _load_fast(path, head, rows[1:], fcol[0], acol[0], pcol[0], has_speed)
+        table = _load_fast(path, head, lines[1:], fcol[0], acol[0], pcol[0], has_speed)
         if table is not None:
             return table
+    rows = list(csv.reader(lines))
     data = {}
     raw_heading = {}
     for lineno, row in enumerate(rows[1:], start=2):
@@ -440,20 +441,24 @@ def load_rao_table(path, _fast=True):
 
 
 def _load_fast(path, head, body, fcol, acol, pcol, has_speed):
-    """The vectorised reader of :func:`load_rao_table`: the same TableRAO for a well-formed table, or None for
-    anything unusual (the row-by-row reader then finds and names the problem)."""
+    """The vectorised reader of :func:`load_rao_table` (``body``: the data lines, unparsed): the same TableRAO for
+    a well-formed table of plain comma-separated fields, or None for anything unusual (quotes, a short or long
+    row, a field that is not a number; the row-by-row reader then finds and names the problem)."""
     n = len(head)
-    if not body or any(len(r) != n for r in body):
+    if not body or any('"' in r or r.count(",") != n - 1 for r in body):
         return None
     idx = {c: head.index(c) for c in head}
     names = ((fcol, "heading_deg", acol, pcol) + (("speed_m_s",) if has_speed else ()))
+    use = sorted(idx[c] for c in names)
     try:
-        col = {c: np.array([r[idx[c]] for r in body], dtype=float) for c in names}
+        arr = np.loadtxt(body, delimiter=",", usecols=use, dtype=float, ndmin=2, comments=None)
     except ValueError:
         return None
+    col = {c: arr[:, use.index(idx[c])] for c in names}
     if not all(np.all(np.isfinite(v)) for v in col.values()):
         return None
-    dof_names = [r[idx["dof"]].strip().lower() for r in body]
+    k = idx["dof"]
+    dof_names = [r.split(",", k + 1)[k].strip().lower() for r in body]
     order = list(dict.fromkeys(dof_names))  # first appearance, as the row reader's dict
     if any(d not in DOFS for d in order):
         return None

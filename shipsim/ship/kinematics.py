@@ -57,6 +57,17 @@ class ShipTrack:
         return self.speed * np.array([np.cos(self.course), np.sin(self.course), 0.0])
 
 
+def _cross(w, r):
+    """w x r for w [Nt, 3] and r [Nt, N, 3] -> [Nt, N, 3] (np.cross's result, without its broadcasting copies)."""
+    out = np.empty_like(r)
+    x, y, z = r[..., 0], r[..., 1], r[..., 2]
+    wx, wy, wz = w[:, 0, None], w[:, 1, None], w[:, 2, None]
+    np.subtract(wy * z, wz * y, out=out[..., 0])
+    np.subtract(wz * x, wx * z, out=out[..., 1])
+    np.subtract(wx * y, wy * x, out=out[..., 2])
+    return out
+
+
 def scatterer_states(track, motion, body_points, sl=slice(None), angular=False):
     """Earth positions and velocities of body points over the motion series.
 
@@ -76,9 +87,10 @@ def scatterer_states(track, motion, body_points, sl=slice(None), angular=False):
     ez = np.array([0.0, 0.0, 1.0])
     ref = track.mean_position(t) + d[0][:, None] * ex + d[1][:, None] * ey + d[2][:, None] * ez
     vref = track.velocity[None, :] + v[0][:, None] * ex + v[1][:, None] * ey + v[2][:, None] * ez
-    rel = np.einsum("tij,nj->tni", R, np.asarray(body_points, dtype=float))
+    # rel[t, n] = R[t] @ b[n]: one batched matrix product (einsum takes twice as long here)
+    rel = np.matmul(np.asarray(body_points, dtype=float)[None, :, :], R.swapaxes(1, 2))
     pos = ref[:, None, :] + rel
-    vel = vref[:, None, :] + np.cross(w[:, None, :], rel)
+    vel = vref[:, None, :] + _cross(w, rel)
     if angular:
         return pos, vel, ref, vref, R, w
     return pos, vel, ref, vref, R
