@@ -109,6 +109,18 @@ def _start_figures(cfg, p, out, overwrite):
 
 
 def cmd_run(args):
+    from .radar import kernel_worker
+
+    # numba and the echo kernels load in a helper process while this one reads, checks and plans the scenario
+    worker = kernel_worker.start()
+    try:
+        return _run(args, worker)
+    finally:
+        if worker is not None:
+            worker.close()
+
+
+def _run(args, worker):
     from . import io
     from .pipeline import build
     from .pipeline.run import run
@@ -128,7 +140,9 @@ def cmd_run(args):
         try:
             # echoes stream into the result file block by block: memory stays bounded for any record length
             with io.ResultWriter(files["result"], overwrite=args.overwrite) as sink:
-                res = run(cfg, progress=bar, plan=p, sink=sink)
+                res = run(cfg, progress=bar, plan=p, sink=sink, kernels=worker)
+            if worker is not None:
+                worker.close()  # its memory and threads are not needed by the figures
         except BaseException:
             if job is not None:
                 job.cancel()

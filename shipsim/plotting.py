@@ -383,6 +383,7 @@ def start_figures(name, out, overwrite=False, spectrum=None, speed=0.0, chi=0.0,
 
     def child():
         os.close(w)
+        os.nice(10)  # until the run ends, the CPU is the run's first (on two cores the run has a third process)
         import matplotlib.backends.backend_agg  # noqa: F401 - while the parent simulates
         import matplotlib.figure  # noqa: F401
 

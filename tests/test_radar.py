@@ -502,3 +502,85 @@ def test_next_fast_len_equals_scipy():
     from shipsim.radar.echo import _next_fast_len
 
     assert all(_next_fast_len(n) == next_fast_len(n) for n in range(1, 3000))
+
+
+_WORKER = r"""
+import json, os, signal, sys
+import numpy as np
+from shipsim.radar import kernel_worker
+w = kernel_worker.start()
+assert w is not None and w.alive
+from shipsim.radar import _kernels
+rng = np.random.default_rng(11)
+length = 1000.0 + 30.0 * rng.random((40, 7))
+amp = rng.standard_normal((40, 7)) + 1j * rng.standard_normal((40, 7))
+amp[3, 2] = 0
+table2 = rng.standard_normal((257, 31)) + 1j * rng.standard_normal((257, 31))
+res = {}
+def comp(k, out):
+    return k(length, amp, 1 / 0.1, 0.4, 800.0, table2, 15.0, 256, 60, out)
+def raw(k, out):
+    return k(length, amp, 1 / 0.1, 0.4, 790.0, 30.0, 0.05, 1e-3, 120, out)
+for name, f, nb in (("compressed", comp, 60), ("raw", raw, 120)):
+    start = rng.standard_normal((40, nb)) + 0j  # the kernels add into ``out``
+    a = f(getattr(_kernels, name), start.copy())
+    out = start.copy()
+    b = f(getattr(w, name), out)
+    res[name] = bool(np.array_equal(a, b) and b is out)
+kernel_worker.SHARED_BYTES = 1000  # too small: the arrays travel over the socket
+res["socket"] = bool(np.array_equal(comp(_kernels.compressed, np.zeros((40, 60), complex)),
+                                    comp(w.compressed, np.zeros((40, 60), complex))))
+try:
+    w._call("nope", (np.zeros(1),))
+except ValueError as e:
+    res["error"] = str(e)
+os.kill(w.pid, signal.SIGKILL)  # a dead worker: the kernels here, the same result
+os.waitpid(w.pid, 0)
+res["dead"] = bool(np.array_equal(comp(_kernels.compressed, np.zeros((40, 60), complex)),
+                                  comp(w.compressed, np.zeros((40, 60), complex)))) and not w.alive
+w.close()
+res["again"] = kernel_worker.start() is None  # numba is loaded here now: no worker
+print(json.dumps(res))
+"""
+
+
+def test_kernel_worker_gives_the_in_process_kernels_results():
+    """The helper process of shipsim run (shipsim.radar.kernel_worker) returns exactly the in-process kernels'
+    echoes, through the shared memory and through the socket, fills ``out`` in place, raises the worker's errors
+    here, and falls back to the kernels here when it has died. Run in a fresh process (no numba loaded yet)."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    r = subprocess.run([sys.executable, "-c", _WORKER], capture_output=True, text=True, cwd=root, timeout=300)
+    assert r.returncode == 0, r.stderr
+    res = json.loads(r.stdout.strip().splitlines()[-1])
+    assert res == {"compressed": True, "raw": True, "socket": True, "error": "kernel worker: no kernel 'nope'",
+                   "dead": True, "again": True}
+
+
+def test_shipsim_run_with_and_without_the_kernel_worker_writes_the_same_echoes(tmp_path, monkeypatch):
+    """shipsim run (a fresh process: the worker serves the kernels) and a run with the kernels in-process give
+    bit-identical echoes."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import h5py
+
+    from shipsim.cli import main
+    from shipsim.radar import kernel_worker
+
+    root = Path(__file__).resolve().parents[1]
+    p = tmp_path / "s.yaml"
+    p.write_text("name: w\nduration_s: 2.0\nmotion: {num_frequencies: 40}\noutputs: {figures: false}\n")
+    r = subprocess.run([sys.executable, "-m", "shipsim", "run", str(p), "--out", str(tmp_path / "a"), "--quiet"],
+                       capture_output=True, text=True, cwd=root, timeout=300)
+    assert r.returncode == 0, r.stderr
+    monkeypatch.setattr(kernel_worker, "ENABLED", False)
+    assert main(["run", str(p), "--out", str(tmp_path / "b"), "--quiet"]) == 0
+    with h5py.File(tmp_path / "a" / "w.nc") as fa, h5py.File(tmp_path / "b" / "w.nc") as fb:
+        for v in ("echo_re", "echo_im", "spectrogram"):
+            assert np.array_equal(fa[v][...], fb[v][...]), v

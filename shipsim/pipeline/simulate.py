@@ -54,11 +54,12 @@ def reference_track(p):
     return ref_len, f_bulk
 
 
-def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=None):
+def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=None, kernels=None):
     """Generator of :class:`CaseMotion` and :class:`EchoBlock` for the plan ``p`` (see the module docstring).
 
     ``timings``: optional dict accumulating 'motion', 'paths', 'echo' [s]; ``progress``: optional callable
-    ``progress(pulses_done_increment)``, called within blocks for slow backends."""
+    ``progress(pulses_done_increment)``, called within blocks for slow backends; ``kernels``: where the echo
+    kernels run (:func:`shipsim.radar.echo.synthesize_compressed`; None: in this process)."""
     from ..radar.echo import compressed_noise, compressed_noise_fast, raw_then_compress, synthesize_compressed
     from ..radar.processing import motion_compensate
     from ..ship.kinematics import scatterer_states
@@ -115,9 +116,11 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
             b = sl.stop - sl.start
             raw = None
             if raw_iq:
-                echo, raw = raw_then_compress(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb)
+                echo, raw = raw_then_compress(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb,
+                                              kernels=kernels)
             else:
-                echo = synthesize_compressed(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb)
+                echo = synthesize_compressed(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb,
+                                             kernels=kernels)
             if noise_on:
                 if raw_iq:  # raw IQ asked for: noise in the raw domain, filtered with the echoes
                     noise_c, noise_raw = compressed_noise(rng, b, nb, radar.pulse, radar.noise_power)
