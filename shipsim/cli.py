@@ -94,6 +94,20 @@ def _load(arg):
     return config.load(scenario_path(arg))
 
 
+class _Prepare:
+    """The run's progress callback that also starts the figure job's preparation once the first pulses are done
+    (the run's start-up is then over: the figure child's matplotlib import no longer competes with it)."""
+
+    def __init__(self, bar, job):
+        self.bar, self.job = bar, job
+
+    def __call__(self, done, total, message=""):
+        if done > 0 and self.job is not None:
+            self.job.prepare()
+            self.job = None
+        self.bar(done, total, message)
+
+
 def _start_figures(cfg, p, out, overwrite):
     """The run's figures started in a child process before the first pulse (plotting.FigureJob: matplotlib is
     imported and the sea figure drawn while the run goes), or None (no figures, or no os.fork)."""
@@ -140,7 +154,7 @@ def _run(args, worker):
         try:
             # echoes stream into the result file block by block: memory stays bounded for any record length
             with io.ResultWriter(files["result"], overwrite=args.overwrite) as sink:
-                res = run(cfg, progress=bar, plan=p, sink=sink, kernels=worker)
+                res = run(cfg, progress=_Prepare(bar, job), plan=p, sink=sink, kernels=worker)
             if worker is not None:
                 worker.close()  # its memory and threads are not needed by the figures
         except BaseException:

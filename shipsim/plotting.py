@@ -333,18 +333,29 @@ def _draw(ds, files, overwrite, sea):
 class FigureJob:
     """The figures of a run drawn by a child process forked before the run (:func:`start_figures`).
 
-    While the run goes, the child imports matplotlib and renders the sea figure in memory (it needs only the sea
-    and the RAOs); :meth:`draw` hands it the finished result file, and it draws the spectrograms there and the
+    The child waits until :meth:`prepare` (the run has its first echoes: its own start-up, numba's included, is
+    over), then imports matplotlib and renders the sea figure in memory (it needs only the sea and the RAOs) while
+    the run goes on; :meth:`draw` hands it the finished result file, and it draws the spectrograms there and the
     radar figure in a grandchild, side by side, as :func:`all_figures` does. The files are those
     :func:`all_figures` writes for that result (tested pixel for pixel). :meth:`cancel` (the run failed or was
     interrupted) makes the child exit without writing anything."""
 
     def __init__(self, wait, go):
-        self._wait, self._go = wait, go
+        self._wait, self._go, self._prepared = wait, go, False
+
+    def prepare(self):
+        """Let the child import matplotlib and render the sea figure now (once; :meth:`draw` implies it)."""
+        if self._go is not None and not self._prepared:
+            self._prepared = True
+            try:
+                os.write(self._go, b"p")
+            except BrokenPipeError:  # the child has already stopped: draw() reports why
+                pass
 
     def draw(self, result):
         """Draw the figures of the finished result file ``result``; returns when they are written, raising what
         the child raised (:func:`_forked`'s rules)."""
+        self.prepare()
         go, self._go = self._go, None
         try:
             os.write(go, os.fsencode(str(result)))
@@ -383,7 +394,8 @@ def start_figures(name, out, overwrite=False, spectrum=None, speed=0.0, chi=0.0,
 
     def child():
         os.close(w)
-        os.nice(10)  # until the run ends, the CPU is the run's first (on two cores the run has a third process)
+        if os.read(r, 1) != b"p":  # the run stopped before its first echoes: nothing is drawn
+            return
         import matplotlib.backends.backend_agg  # noqa: F401 - while the parent simulates
         import matplotlib.figure  # noqa: F401
 

@@ -227,9 +227,12 @@ def test_run_draws_its_figures_in_a_child_started_before_the_run(tmp_path, monke
     monkeypatch.setattr(plotting, "PARALLEL", True)
     cfg = config.load(p)
     spectrum, rao = plotting._sea_inputs(cfg.to_dict())
-    job = plotting.start_figures("tiny", tmp_path / "b", spectrum=spectrum, rao=rao)
-    job.cancel()
-    assert not (tmp_path / "b").exists() or list((tmp_path / "b").iterdir()) == []
+    for prepared in (False, True):  # cancelled before or after the child imported matplotlib
+        job = plotting.start_figures("tiny", tmp_path / "b", spectrum=spectrum, rao=rao)
+        if prepared:
+            job.prepare()
+        job.cancel()
+        assert not (tmp_path / "b").exists() or list((tmp_path / "b").iterdir()) == []
 
     def broken(*a, **k):
         raise ValueError("no spectrogram today")

@@ -226,7 +226,7 @@ def bench_startup(quick=False):
 
     import shipsim
 
-    repeat = 2 if quick else 5
+    repeat = 2 if quick else 10
     # the child processes import this shipsim, whatever is installed
     root = str(Path(shipsim.__file__).resolve().parents[1])
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([root] + [q for q in [os.environ.get("PYTHONPATH")] if q]))
@@ -244,19 +244,24 @@ def bench_startup(quick=False):
                                "--quiet"]}
         for k in ("nofig", "full"):  # warm: numba's cache, the OS file cache
             subprocess.run(cmds[k], check=True, capture_output=True, env=env)
-        best = {k: float("inf") for k in cmds}
+        times = {k: [] for k in cmds}
         for _ in range(repeat):  # interleaved, so a burst of load elsewhere hits every command alike
             for k, c in cmds.items():
                 t0 = time.perf_counter()
                 subprocess.run(c, check=True, capture_output=True, env=env)
-                best[k] = min(best[k], time.perf_counter() - t0)
+                times[k].append(time.perf_counter() - t0)
+    best = {k: min(v) for k, v in times.items()}
+    spread = {k: f"median {float(np.median(v)):.2f} s, worst {max(v):.2f} s of {len(v)}" for k, v in times.items()}
     base = best["numpy"]
-    return [("python -c 'import numpy' (baseline)", "fresh process", base, "-"),
-            ("python -c 'import shipsim.cli'", "fresh process", best["cli"], f"{best['cli'] - base:+.2f} s over numpy"),
+    worst = max(times["full"])
+    goal = "met by every run" if worst < 2.5 else ("met by the best run only" if best["full"] < 2.5 else "not met")
+    return [("python -c 'import numpy' (baseline)", "fresh process", base, spread["numpy"]),
+            ("python -c 'import shipsim.cli'", "fresh process", best["cli"],
+             f"{best['cli'] - base:+.2f} s over numpy; {spread['cli']}"),
             ("shipsim run paper_sea_state_4, NetCDF only", "3 cases x 5000 pulses x 100 scatterers", best["nofig"],
-             f"{best['nofig'] - base:.2f} s over numpy"),
+             f"{best['nofig'] - base:.2f} s over numpy; {spread['nofig']}"),
             ("shipsim run paper_sea_state_4, NetCDF + 3 figures", "same", best["full"],
-             f"{best['full'] - base:.2f} s over numpy; goal < 2.5 s wall: {'met' if best['full'] < 2.5 else 'not met'}")]
+             f"{best['full'] - base:.2f} s over numpy; {spread['full']}; goal < 2.5 s wall: {goal}")]
 
 
 def bench_sweep(quick=False):
