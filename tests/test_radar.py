@@ -527,13 +527,21 @@ for name, f, nb in (("compressed", comp, 60), ("raw", raw, 120)):
     out = start.copy()
     b = f(getattr(w, name), out)
     res[name] = bool(np.array_equal(a, b) and b is out)
-kernel_worker.SHARED_BYTES = 1000  # too small: the arrays travel over the socket
-res["socket"] = bool(np.array_equal(comp(_kernels.compressed, np.zeros((40, 60), complex)),
+kernel_worker.SHARED_BYTES = 1000  # too small for the arrays: the kernel runs here
+res["local"] = bool(np.array_equal(comp(_kernels.compressed, np.zeros((40, 60), complex)),
                                     comp(w.compressed, np.zeros((40, 60), complex))))
 try:
-    w._call("nope", (np.zeros(1),))
+    w.submit("nope", (np.zeros(1),))()
 except ValueError as e:
     res["error"] = str(e)
+kernel_worker.SHARED_BYTES = 64 * 2**20
+outs = [np.zeros((40, 60), complex) for _ in range(3)]  # three in flight (two slots): collected in any order
+tickets = [w.submit("compressed", (length * (1 + 1e-4 * i), amp, 1 / 0.1, 0.4, 800.0, table2, 15.0, 256, 60, o))
+           for i, o in enumerate(outs)]
+got = [tickets[i]() for i in (2, 0, 1)]
+want = [_kernels.compressed(length * (1 + 1e-4 * i), amp, 1 / 0.1, 0.4, 800.0, table2, 15.0, 256, 60,
+                            np.zeros((40, 60), complex)) for i in (2, 0, 1)]
+res["pipelined"] = all(np.array_equal(a, b) for a, b in zip(got, want)) and got[0] is outs[2]
 os.kill(w.pid, signal.SIGKILL)  # a dead worker: the kernels here, the same result
 os.waitpid(w.pid, 0)
 res["dead"] = bool(np.array_equal(comp(_kernels.compressed, np.zeros((40, 60), complex)),
@@ -546,8 +554,8 @@ print(json.dumps(res))
 
 def test_kernel_worker_gives_the_in_process_kernels_results():
     """The helper process of shipsim run (shipsim.radar.kernel_worker) returns exactly the in-process kernels'
-    echoes, through the shared memory and through the socket, fills ``out`` in place, raises the worker's errors
-    here, and falls back to the kernels here when it has died. Run in a fresh process (no numba loaded yet)."""
+    echoes (through the shared memory, or here for arrays too big for it), fills ``out`` in place, raises the worker's errors
+    here, serves calls submitted ahead in order, and falls back to the kernels here when it has died. Run in a fresh process (no numba loaded yet)."""
     import json
     import subprocess
     import sys
@@ -557,8 +565,8 @@ def test_kernel_worker_gives_the_in_process_kernels_results():
     r = subprocess.run([sys.executable, "-c", _WORKER], capture_output=True, text=True, cwd=root, timeout=300)
     assert r.returncode == 0, r.stderr
     res = json.loads(r.stdout.strip().splitlines()[-1])
-    assert res == {"compressed": True, "raw": True, "socket": True, "error": "kernel worker: no kernel 'nope'",
-                   "dead": True, "again": True}
+    assert res == {"compressed": True, "raw": True, "local": True, "error": "kernel worker: no kernel 'nope'",
+                   "pipelined": True, "dead": True, "again": True}
 
 
 def test_shipsim_run_with_and_without_the_kernel_worker_writes_the_same_echoes(tmp_path, monkeypatch):

@@ -60,7 +60,7 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
     ``timings``: optional dict accumulating 'motion', 'paths', 'echo' [s]; ``progress``: optional callable
     ``progress(pulses_done_increment)``, called within blocks for slow backends; ``kernels``: where the echo
     kernels run (:func:`shipsim.radar.echo.synthesize_compressed`; None: in this process)."""
-    from ..radar.echo import compressed_noise, compressed_noise_fast, raw_then_compress, synthesize_compressed
+    from ..radar.echo import compressed_noise, compressed_noise_fast, raw_then_compress, submit_compressed
     from ..radar.processing import motion_compensate
     from ..ship.kinematics import scatterer_states
 
@@ -82,6 +82,81 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
 
         clutter = ClutterSource(p.clutter, motion_model, p.streams["clutter"], radar, raw_iq=raw_iq)
         timings.setdefault("clutter", 0.0)
+
+    def start(ci, series, s):
+        """Poses, paths and culling of the block at pulse ``s``; its echo synthesis submitted."""
+        sl = slice(s, min(npulses, s + step))
+        tau0 = win.block_tau0(s // step, radar.fs)  # the gate of this block
+        c0 = time.perf_counter()
+        pos, vel, ref, vref, R, w = scatterer_states(p.track, series, scat.positions, sl, angular=True)
+        block = PoseBlock(t[sl], pos, vel, ref, vref, R, w)
+        paths = apply_rules(backend.paths(block), block, scat, radar.position, p.sea)
+        if paths.scatterer_doppler is not None:  # a mesh backend reports its scatterer set's Doppler itself
+            dop = np.array(paths.scatterer_doppler, dtype=float)
+        else:
+            direct = (paths.kind == 0) & (paths.scatterer >= 0)
+            dop = np.full((pos.shape[0], len(scat)), np.nan)
+            dop[:, paths.scatterer[direct]] = paths.doppler[:, direct]
+        # cull what cannot reach the receive window (below the sea: gain 0; outside the window)
+        d = (paths.length / C0 - tau0) * radar.fs
+        outside = (d < -m_half) | (d > nb - 1 + m_half)
+        if outside.any():
+            paths.gain = np.where(outside, 0.0, paths.gain)
+        keep = np.any(paths.gain != 0, axis=0)
+        dropped = int(np.count_nonzero(~keep))
+        if not keep.all():
+            paths = paths.select(keep)
+        c1 = time.perf_counter()
+        timings["paths"] += c1 - c0
+        amp = paths.gain * radar.amplitude_factor
+        if raw_iq:
+            done = raw_then_compress(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb,
+                                     kernels=kernels)
+            echo = (lambda: done)
+        else:
+            echo = submit_compressed(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb,
+                                     kernels=kernels)
+        timings["echo"] += time.perf_counter() - c1
+        return ci, s, sl, echo, dop, dropped
+
+    def finish(ci, s, sl, echo, dop, dropped):
+        """The block's echoes collected, noise and clutter added, checked and motion-compensated."""
+        c1 = time.perf_counter()
+        b = sl.stop - sl.start
+        raw = None
+        if raw_iq:
+            echo, raw = echo()
+        if noise_on:
+            if raw_iq:  # raw IQ asked for: noise in the raw domain, filtered with the echoes
+                noise_c, noise_raw = compressed_noise(rng, b, nb, radar.pulse, radar.noise_power)
+                raw += noise_raw
+            else:
+                noise_c = compressed_noise_fast(rng, b, nb, radar.pulse, radar.noise_power)
+        if not raw_iq:
+            echo = echo()
+        if noise_on:
+            echo += noise_c
+        if clutter is not None:  # the sea's echo, from the run's clutter stream, block by block
+            c2 = time.perf_counter()
+            clut_c, clut_raw = clutter.block(t[sl], int(win.shift[min(s // step, win.shift.size - 1)]), nb)
+            echo += clut_c
+            if raw is not None:
+                raw += clut_raw
+            timings["clutter"] += time.perf_counter() - c2
+        if not np.all(np.isfinite(echo)):  # never data in a result file: name what can cause it
+            from ..errors import ConfigError
+
+            k = sl.start + int(np.argmax(~np.all(np.isfinite(echo), axis=1)))
+            raise ConfigError(f"ship.scatterers: the echo of case {p.cases[ci][0]!r} is not finite at pulse {k} "
+                              "(check the scatterer positions and RCS, the RAOs and the radar values)")
+        if mocomp:
+            echo = motion_compensate(echo, ref_len[sl], radar.wavelength)
+            dop -= f_bulk[sl, None]
+        timings["echo"] += time.perf_counter() - c1
+        if progress is not None:
+            progress(b)
+        return EchoBlock(ci, sl, echo, raw, dop, dropped)
+
     for ci, (_name, dofs) in enumerate(p.cases):
         c0 = time.perf_counter()
         series = motion_model.with_dofs(dofs).synthesize(t)
@@ -89,63 +164,14 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
         if clutter is not None:
             clutter.reset()  # one sea: every case sees the same clutter
         yield CaseMotion(ci, series)
+        # one block ahead: block k's echoes are synthesised (in the kernel worker, when the run has one) while
+        # block k + 1's poses and paths are computed here; noise and clutter are drawn in block order as before
+        pending = None
         for s in range(0, npulses, step):
-            sl = slice(s, min(npulses, s + step))
-            tau0 = win.block_tau0(s // step, radar.fs)  # the gate of this block
-            c0 = time.perf_counter()
-            pos, vel, ref, vref, R, w = scatterer_states(p.track, series, scat.positions, sl, angular=True)
-            block = PoseBlock(t[sl], pos, vel, ref, vref, R, w)
-            paths = apply_rules(backend.paths(block), block, scat, radar.position, p.sea)
-            if paths.scatterer_doppler is not None:  # a mesh backend reports its scatterer set's Doppler itself
-                dop = np.array(paths.scatterer_doppler, dtype=float)
-            else:
-                direct = (paths.kind == 0) & (paths.scatterer >= 0)
-                dop = np.full((pos.shape[0], len(scat)), np.nan)
-                dop[:, paths.scatterer[direct]] = paths.doppler[:, direct]
-            # cull what cannot reach the receive window (below the sea: gain 0; outside the window)
-            d = (paths.length / C0 - tau0) * radar.fs
-            outside = (d < -m_half) | (d > nb - 1 + m_half)
-            if outside.any():
-                paths.gain = np.where(outside, 0.0, paths.gain)
-            keep = np.any(paths.gain != 0, axis=0)
-            dropped = int(np.count_nonzero(~keep))
-            if not keep.all():
-                paths = paths.select(keep)
-            c1 = time.perf_counter()
-            amp = paths.gain * radar.amplitude_factor
-            b = sl.stop - sl.start
-            raw = None
-            if raw_iq:
-                echo, raw = raw_then_compress(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb,
-                                              kernels=kernels)
-            else:
-                echo = synthesize_compressed(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb,
-                                             kernels=kernels)
-            if noise_on:
-                if raw_iq:  # raw IQ asked for: noise in the raw domain, filtered with the echoes
-                    noise_c, noise_raw = compressed_noise(rng, b, nb, radar.pulse, radar.noise_power)
-                    raw += noise_raw
-                else:
-                    noise_c = compressed_noise_fast(rng, b, nb, radar.pulse, radar.noise_power)
-                echo += noise_c
-            if clutter is not None:  # the sea's echo, from the run's clutter stream, block by block
-                c2 = time.perf_counter()
-                clut_c, clut_raw = clutter.block(t[sl], int(win.shift[min(s // step, win.shift.size - 1)]), nb)
-                echo += clut_c
-                if raw is not None:
-                    raw += clut_raw
-                timings["clutter"] += time.perf_counter() - c2
-            if not np.all(np.isfinite(echo)):  # never data in a result file: name what can cause it
-                from ..errors import ConfigError
+            nxt = start(ci, series, s)
+            if pending is not None:
+                yield finish(*pending)
+            pending = nxt
+        if pending is not None:
+            yield finish(*pending)
 
-                k = sl.start + int(np.argmax(~np.all(np.isfinite(echo), axis=1)))
-                raise ConfigError(f"ship.scatterers: the echo of case {p.cases[ci][0]!r} is not finite at pulse {k} "
-                                  "(check the scatterer positions and RCS, the RAOs and the radar values)")
-            if mocomp:
-                echo = motion_compensate(echo, ref_len[sl], radar.wavelength)
-                dop -= f_bulk[sl, None]
-            timings["paths"] += c1 - c0
-            timings["echo"] += time.perf_counter() - c1
-            if progress is not None:
-                progress(b)
-            yield EchoBlock(ci, sl, echo, raw, dop, dropped)

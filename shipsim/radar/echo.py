@@ -35,9 +35,17 @@ def synthesize_compressed(length, amp, wavelength, fs, tau0, pulse, nbins, out=N
 
     ``length`` two-way path lengths [m] float64 [num_pulses, num_paths]; ``amp`` complex voltage amplitudes
     [sqrt(W)] (no propagation phase) same shape; ``wavelength`` [m]; ``fs`` [Hz]; ``tau0`` delay of bin 0 [s];
-    ``pulse``: :class:`shipsim.radar.waveform.LFMPulse`; ``kernels``: where the compiled kernel runs (e.g. a
-    :class:`shipsim.radar.kernel_worker.KernelWorker`; None: numba in this process, the same result).
+    ``pulse``: :class:`shipsim.radar.waveform.LFMPulse`; ``out``: None, or an array the echoes are added to;
+    ``kernels``: where the compiled kernel runs (e.g. a :class:`shipsim.radar.kernel_worker.KernelWorker`; None:
+    numba in this process, the same result).
     """
+    return submit_compressed(length, amp, wavelength, fs, tau0, pulse, nbins, out, kernels)()
+
+
+def submit_compressed(length, amp, wavelength, fs, tau0, pulse, nbins, out=None, kernels=None):
+    """:func:`synthesize_compressed` started: returns a callable that gives its echoes. With ``kernels`` that can
+    ``submit`` (a :class:`shipsim.radar.kernel_worker.KernelWorker`) the kernel runs in the worker meanwhile;
+    otherwise it has run already."""
     from ..constants import C0
 
     table2, m, os_ = _table2(pulse)
@@ -45,9 +53,11 @@ def synthesize_compressed(length, amp, wavelength, fs, tau0, pulse, nbins, out=N
     amp = np.ascontiguousarray(amp, dtype=np.complex128)
     if out is None:
         out = np.zeros((length.shape[0], int(nbins)), dtype=np.complex128)
-    compressed = kernels.compressed if kernels is not None else _kernels()[0]
-    return compressed(length, amp, 1.0 / wavelength, fs / C0, tau0 * fs, table2, float(m), int(os_),
-                      int(nbins), out)
+    args = (length, amp, 1.0 / wavelength, fs / C0, tau0 * fs, table2, float(m), int(os_), int(nbins), out)
+    if hasattr(kernels, "submit"):
+        return kernels.submit("compressed", args)
+    res = (kernels.compressed if kernels is not None else _kernels()[0])(*args)
+    return lambda: res
 
 
 def _pulse_key(pulse):

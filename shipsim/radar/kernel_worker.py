@@ -9,9 +9,8 @@ so the echoes are bit-identical to the in-process ones (tested).
 
 Transport: the arrays of a call are copied into a shared anonymous memory map (:data:`SHARED_BYTES`, mapped
 before the fork), where the worker reads them and fills the output in place; a small pickled message over a socket
-pair says where they are. A call whose arrays do not fit travels whole over the socket (pickle protocol 5, arrays
-out of band). A worker that has died is replaced by the kernels in this process, silently and with the same
-results.
+pair says where they are. A call whose arrays do not fit (a mesh backend's many paths) runs in this process, as
+does every call once the worker has died: silently, with the same results.
 The worker ignores Ctrl-C (the run's process handles it) and ends when its socket closes or :meth:`close` kills it.
 
 Anything with the kernels' call signatures can be passed as ``kernels`` to :func:`shipsim.pipeline.run.run`
@@ -32,23 +31,20 @@ import numpy as np
 #: start the worker only where os.fork exists (elsewhere :func:`start` returns None: the kernels run in-process)
 ENABLED = hasattr(os, "fork")
 
-#: size of the shared memory the arrays of one call are copied into [bytes] (virtual: pages are touched as used);
-#: one block of the paper run needs 3.7 MB
+#: size of the shared memory of a worker [bytes] (virtual: pages are touched as used), split into
+#: :attr:`KernelWorker.SLOTS` parts, one per call in flight; one block of the paper run needs 3.7 MB. Read when a
+#: worker starts; a smaller value set later takes effect at once
 SHARED_BYTES = 64 * 2**20
 
 _ALIGN = 64
-_HDR = struct.Struct("<QQ")  # pickle length, number of out-of-band buffers
 _LEN = struct.Struct("<Q")
 
 
 def _send(sock, obj):
-    bufs = []
-    data = pickle.dumps(obj, protocol=5, buffer_callback=bufs.append)
-    raws = [b.raw() for b in bufs]
-    sock.sendall(_HDR.pack(len(data), len(raws)) + b"".join(_LEN.pack(r.nbytes) for r in raws))
-    sock.sendall(data)
-    for r in raws:
-        sock.sendall(r)
+    """One message: its pickle's length, then the pickle (the messages are small: the arrays are in the shared
+    memory)."""
+    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    sock.sendall(_LEN.pack(len(data)) + data)
 
 
 def _recv_exact(sock, n):
@@ -64,11 +60,8 @@ def _recv_exact(sock, n):
 
 
 def _recv(sock):
-    n, nb = _HDR.unpack(_recv_exact(sock, _HDR.size))
-    sizes = [_LEN.unpack_from(_recv_exact(sock, _LEN.size))[0] for _ in range(nb)]
-    data = _recv_exact(sock, n)
-    bufs = [_recv_exact(sock, s) for s in sizes]
-    return pickle.loads(data, buffers=bufs)
+    (n,) = _LEN.unpack(_recv_exact(sock, _LEN.size))
+    return pickle.loads(_recv_exact(sock, n))
 
 
 def _local(name):
@@ -100,8 +93,8 @@ class _InShared:
 
 
 def _serve(sock, shm):
-    """The worker's loop: (name, args) in, (True, result) or (False, exception) out, until the socket closes.
-    Arguments in the shared memory are used in place there (the output too: the result is then None)."""
+    """The worker's loop: (name, args) in, (True, None) or (False, exception) out, until the socket closes. The
+    array arguments are in the shared memory and used in place there (the output too)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the run's to handle; it closes or kills this process
     _warm()
     while True:
@@ -112,10 +105,8 @@ def _serve(sock, shm):
         try:
             if name not in ("compressed", "raw"):
                 raise ValueError(f"kernel worker: no kernel {name!r}")
-            shared = isinstance(args[-1], _InShared)
-            args = [a.view(shm) if isinstance(a, _InShared) else a for a in args]
-            out = _local(name)(*args)
-            res = (True, None if shared else out)
+            _local(name)(*[a.view(shm) if isinstance(a, _InShared) else a for a in args])
+            res = (True, None)
         except Exception as e:  # noqa: BLE001 - sent back to be raised in the run's process
             res = (False, e)
         try:
@@ -126,9 +117,17 @@ def _serve(sock, shm):
 
 class KernelWorker:
     """A forked process serving :func:`shipsim.radar._kernels.compressed` and ``raw`` (see the module docstring).
-    Use :func:`start`; call :meth:`close` when done (or use it as a context manager)."""
+    Use :func:`start`; call :meth:`close` when done (or use it as a context manager).
+
+    :meth:`submit` starts a kernel there and returns at once, so this process can go on (the simulate stage
+    prepares the next block meanwhile); calls are served in order, at most :data:`SLOTS` at a time (each in its
+    own part of the shared memory)."""
+
+    #: calls in flight at once (each has SHARED_BYTES / SLOTS of the shared memory)
+    SLOTS = 2
 
     def __init__(self):
+        import collections
         import mmap
         import socket
 
@@ -146,7 +145,9 @@ class KernelWorker:
             finally:
                 os._exit(0)
         theirs.close()
-        self.pid, self._sock, self._shm, self._lock = pid, mine, shm, threading.Lock()
+        self.pid, self._sock, self._shm, self._lock = pid, mine, shm, threading.RLock()
+        self._flight = collections.deque()  # tickets sent, oldest first
+        self._next_slot = 0
 
     @property
     def alive(self):
@@ -155,18 +156,44 @@ class KernelWorker:
 
     def compressed(self, *args):
         """:func:`shipsim.radar._kernels.compressed` (same arguments, same result) run by the worker."""
-        return self._call("compressed", args)
+        return self.submit("compressed", args)()
 
     def raw(self, *args):
         """:func:`shipsim.radar._kernels.raw` (same arguments, same result) run by the worker."""
-        return self._call("raw", args)
+        return self.submit("raw", args)()
 
-    def _placed(self, args):
-        """``args`` with its arrays copied into the shared memory (None if they do not fit)."""
-        arrays = [a for a in args if isinstance(a, np.ndarray)]
-        if sum(a.nbytes + _ALIGN for a in arrays) > SHARED_BYTES:
+    def submit(self, name, args):
+        """Start kernel ``name`` (``compressed`` or ``raw``) on ``args`` (its arguments, ``out`` last) in the worker;
+        returns a callable that waits for it and returns ``out``, filled as the kernel here would fill it."""
+        with self._lock:
+            ticket = _Ticket(self, name, args)
+            if self._sock is None:
+                return ticket
+            while len(self._flight) >= self.SLOTS:
+                self._flight[0].wait()
+            slot = self._next_slot
+            ticket.placed = self._placed(args, slot) if isinstance(args[-1], np.ndarray) else None
+            if ticket.placed is None:  # too big for the shared memory: copying it through the socket would take
+                return ticket          # longer than loading numba here, where it then runs
+            try:
+                _send(self._sock, (name, ticket.placed))
+            except OSError:  # the worker is gone: the kernels here give the same result
+                self.close()
+                return ticket
+            except BaseException:  # Ctrl-C mid-message: the connection is out of step, never reused
+                self.close()
+                raise
+            self._next_slot = (slot + 1) % self.SLOTS
+            ticket.sent = True
+            self._flight.append(ticket)
+            return ticket
+
+    def _placed(self, args, slot):
+        """``args`` with its arrays copied into shared-memory slot ``slot`` (None if they do not fit)."""
+        size = min(SHARED_BYTES, len(self._shm)) // self.SLOTS
+        if sum(a.nbytes + _ALIGN for a in args if isinstance(a, np.ndarray)) > size:
             return None
-        placed, off = [], 0
+        placed, off = [], slot * size
         for a in args:
             if isinstance(a, np.ndarray):
                 spec = _InShared(off, a.shape, a.dtype)
@@ -177,31 +204,34 @@ class KernelWorker:
                 placed.append(a)
         return placed
 
-    def _call(self, name, args):
-        with self._lock:
-            if self._sock is not None:
-                try:
-                    placed = self._placed(args) if isinstance(args[-1], np.ndarray) else None
-                    _send(self._sock, (name, placed if placed is not None else args))
-                    ok, res = _recv(self._sock)
-                    if ok:
-                        out = args[-1]  # the kernels fill their ``out`` argument in place and return it
-                        out[...] = placed[-1].view(self._shm) if placed is not None else res
-                        return out
-                except (OSError, EOFError):  # the worker is gone: the kernels here give the same result
-                    self.close()
-                except BaseException:  # Ctrl-C mid-exchange: the connection is out of step, never reused
-                    self.close()
-                    raise
-                else:
-                    raise res
-        return _local(name)(*args)
+    def _receive(self, ticket):
+        """Receive the replies up to ``ticket``'s (they come in order), each into its own ticket."""
+        while ticket in self._flight:
+            t = self._flight.popleft()
+            try:
+                ok, res = _recv(self._sock)
+            except (OSError, EOFError):  # the worker is gone: this and every later call run here
+                self.close()
+                return
+            except BaseException:
+                self.close()
+                raise
+            if ok:
+                out = t.args[-1]  # the kernels fill their ``out`` argument in place and return it
+                out[...] = t.placed[-1].view(self._shm)
+                t.result = out
+            else:
+                t.error = res
 
     def close(self):
-        """Stop the worker now (it holds nothing that must be saved) and reap it."""
+        """Stop the worker now (it holds nothing that must be saved) and reap it; calls still in flight then run
+        in this process."""
         sock, self._sock = self._sock, None
         if sock is None:
             return
+        for t in self._flight:
+            t.sent = False
+        self._flight.clear()
         sock.close()
         self._shm.close()
         try:
@@ -219,6 +249,27 @@ class KernelWorker:
     def __exit__(self, *exc):
         self.close()
         return False
+
+
+class _Ticket:
+    """A kernel call submitted to a :class:`KernelWorker`; calling it waits for the result."""
+
+    def __init__(self, worker, name, args):
+        self.worker, self.name, self.args = worker, name, args
+        self.placed, self.sent, self.result, self.error = None, False, None, None
+
+    def wait(self):
+        with self.worker._lock:
+            if self.sent and self.result is None and self.error is None:
+                self.worker._receive(self)
+            if self.error is not None:
+                raise self.error
+            if self.result is None:  # never sent, or the worker died first: here
+                self.result = _local(self.name)(*self.args)
+                self.sent = False
+            return self.result
+
+    __call__ = wait
 
 
 def start():
