@@ -394,6 +394,7 @@ def start_figures(name, out, overwrite=False, spectrum=None, speed=0.0, chi=0.0,
 
     def child():
         os.close(w)
+        _one_line_warnings()
         if os.read(r, 1) != b"p":  # the run stopped before its first echoes: nothing is drawn
             return
         import matplotlib.backends.backend_agg  # noqa: F401 - while the parent simulates
@@ -421,6 +422,22 @@ def start_figures(name, out, overwrite=False, spectrum=None, speed=0.0, chi=0.0,
     finally:
         os.close(r)
     return FigureJob(wait, w)
+
+
+def _one_line_warnings():
+    """Show this process's warnings as the command line shows the run's: ``shipsim: warning: ...``, one line,
+    each text once."""
+    import warnings
+
+    seen = set()
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = " ".join(str(message).split())
+        if text not in seen:
+            seen.add(text)
+            print(f"shipsim: warning: {text}", file=sys.stderr)
+
+    warnings.showwarning = show
 
 
 def _png(fig):

@@ -243,3 +243,32 @@ def test_run_draws_its_figures_in_a_child_started_before_the_run(tmp_path, monke
         job.draw(tmp_path / "a" / "tiny.nc")
     with pytest.raises(Exception, match="tiny_spectrograms.png: exists"):  # refused before the run, here
         plotting.start_figures("tiny", tmp_path / "a")
+
+
+def test_a_warning_in_the_figure_child_is_one_line(tmp_path, capfd):
+    """A warning raised while the figure child draws is shown as the run's warnings are: one line, once."""
+    from shipsim import plotting
+
+    p = _write(tmp_path, TINY.replace("figures: false", "figures: true"))
+    assert main(["run", str(p), "--out", str(tmp_path / "a"), "--quiet"]) == 0
+    cfg = config.load(p)
+    spectrum, rao = plotting._sea_inputs(cfg.to_dict())
+    real = plotting.radar_figure
+
+    def noisy(*a, **k):
+        import warnings
+
+        for _ in range(2):
+            warnings.warn("the radar\n  figure is   noisy", UserWarning)
+        return real(*a, **k)
+
+    plotting.radar_figure, old = noisy, plotting.radar_figure
+    try:
+        capfd.readouterr()
+        job = plotting.start_figures("tiny", tmp_path / "b", spectrum=spectrum, rao=rao)
+        job.draw(tmp_path / "a" / "tiny.nc")
+    finally:
+        plotting.radar_figure = old
+    err = capfd.readouterr().err
+    assert err.count("shipsim: warning: the radar figure is noisy\n") == 1, err
+    assert "UserWarning" not in err
