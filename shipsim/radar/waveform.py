@@ -158,9 +158,9 @@ class LFMPulse:
         fr = np.arange(os_) / os_
         raw = self.evaluate((np.arange(length)[None, :] - k0 - fr[:, None]) / self.fs)
         y = self.compress(raw, axis=-1)  # y[j, m] = T(m - k0 - fr[j])
-        xs = (np.arange(length)[None, :] - k0 - fr[:, None]).ravel()
-        order = np.argsort(xs, kind="stable")
-        xs, ys = xs[order], y.ravel()[order]
+        # ascending x = m - k0 - j / os: m ascending, j descending within each m (a regular grid, no sort needed)
+        xs = (np.arange(length)[:, None] - k0 - fr[::-1][None, :]).ravel()
+        ys = y[::-1].T.ravel()
         mag = np.abs(ys) / np.abs(ys).max()
         above = np.abs(xs[mag > 10 ** (self.floor_db / 20)])
         m = int(math.ceil(above.max())) + 1
