@@ -79,12 +79,14 @@ class _Bar:
 
 
 def _show_warnings(caught):
-    seen = set()
+    """Print each warning once, on one line; returns the texts shown."""
+    seen = []
     for w in caught:
         text = " ".join(str(w.message).split())
         if text not in seen:
-            seen.add(text)
+            seen.append(text)
             print(f"shipsim: warning: {text}", file=sys.stderr)
+    return seen
 
 
 def _load(arg):
@@ -150,8 +152,9 @@ def _run(args, worker):
         _check_space(out, p.estimates["file_bytes"])
         bar = _Bar(cfg.name, not args.quiet and (sys.stderr.isatty() or args.progress))
         out.mkdir(parents=True, exist_ok=True)
-        job = _start_figures(cfg, p, out, args.overwrite)
+        job = None
         try:
+            job = _start_figures(cfg, p, out, args.overwrite)
             # echoes stream into the result file block by block: memory stays bounded for any record length
             with io.ResultWriter(files["result"], overwrite=args.overwrite) as sink:
                 res = run(cfg, progress=_Prepare(bar, job), plan=p, sink=sink, kernels=worker)
@@ -163,9 +166,9 @@ def _run(args, worker):
             raise
         finally:
             bar.close()
-    _show_warnings(caught)
+    shown = _show_warnings(caught)
     if job is not None:
-        job.draw(files["result"])
+        job.draw(files["result"], shown=shown)
     elif cfg.outputs.figures:
         from . import plotting
 
@@ -466,8 +469,20 @@ def main(argv=None):
         print(f"shipsim: error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("shipsim: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted()
+    except RuntimeError as e:  # Ctrl-C inside a class body being built (an import) arrives wrapped
+        if isinstance(e.__cause__ or e.__context__, KeyboardInterrupt):
+            return _interrupted()
+        raise
+
+
+def _interrupted():
+    """Report Ctrl-C and ignore any further one, so that the exit status stays 130 while the process ends."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    print("shipsim: interrupted", file=sys.stderr)
+    return 130
 
 
 if __name__ == "__main__":

@@ -229,18 +229,29 @@ PARALLEL = hasattr(os, "fork")
 
 def _forked(fn):
     """Run ``fn()`` in a forked child process; returns ``wait()``, which reaps the child and raises what ``fn``
-    raised there (a :class:`ShipsimError` with its message; anything else as a RuntimeError naming it)."""
+    raised there (a :class:`ShipsimError` with its message; anything else as a RuntimeError naming it).
+    ``wait.pid`` is the child's process id. Ctrl-C is held across the fork, so that an interrupt cannot reach
+    the child before it knows it is the child."""
+    import signal
     import warnings
 
     for stream in (sys.stdout, sys.stderr):  # nothing buffered here may be written twice
         stream.flush()
     r, w = os.pipe()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)  # Python >= 3.12 warns on fork with threads
-        pid = os.fork()
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)  # Python >= 3.12 warns on fork with threads
+            pid = os.fork()
+    except BaseException:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        os.close(r)
+        os.close(w)
+        raise
     if pid == 0:  # the child: never returns, never runs the parent's exit handlers
         code, msg = 0, b""
         try:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
             os.close(r)
             fn()
         except ShipsimError as e:
@@ -255,6 +266,7 @@ def _forked(fn):
                 os.write(w, msg[:4000])
             finally:
                 os._exit(code)
+    signal.pthread_sigmask(signal.SIG_SETMASK, old)
     os.close(w)
 
     def wait():
@@ -270,6 +282,7 @@ def _forked(fn):
         if code != 0:
             raise RuntimeError(f"drawing the figures failed ({msg.decode(errors='replace') or f'exit code {code}'})")
 
+    wait.pid = pid
     return wait
 
 
@@ -352,13 +365,18 @@ class FigureJob:
             except BrokenPipeError:  # the child has already stopped: draw() reports why
                 pass
 
-    def draw(self, result):
+    def draw(self, result, shown=()):
         """Draw the figures of the finished result file ``result``; returns when they are written, raising what
-        the child raised (:func:`_forked`'s rules)."""
+        the child raised (:func:`_forked`'s rules). ``shown``: the warning texts this process has shown already
+        (the child does not repeat them; it shows its others, one line each, now that the run is over)."""
+        import json
+
         self.prepare()
         go, self._go = self._go, None
         try:
-            os.write(go, os.fsencode(str(result)))
+            data = json.dumps({"result": os.fsdecode(os.fspath(result)), "shown": list(shown)}).encode()
+            while data:  # the child reads it all before drawing
+                data = data[os.write(go, data):]
         except BrokenPipeError:  # the child has already stopped: wait() reports why
             pass
         finally:
@@ -366,11 +384,19 @@ class FigureJob:
         self._wait()
 
     def cancel(self):
-        """Stop the child without drawing anything and reap it (its errors are not reported)."""
+        """Stop the child without drawing anything and reap it (its errors are not reported). Before
+        :meth:`draw` the child has written nothing, so it is killed at once rather than left to finish its
+        preparation."""
+        import signal
+
         if self._go is None:
             return
         os.close(self._go)
         self._go = None
+        try:
+            os.kill(self._wait.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
         try:
             self._wait()
         except BaseException:  # noqa: BLE001 - the run's own error is the one to report
@@ -393,8 +419,10 @@ def start_figures(name, out, overwrite=False, spectrum=None, speed=0.0, chi=0.0,
     r, w = os.pipe()
 
     def child():
+        import json
+
         os.close(w)
-        _one_line_warnings()
+        warned = _one_line_warnings(defer=True)  # held until the run is over (not inside its progress bar)
         if os.read(r, 1) != b"p":  # the run stopped before its first echoes: nothing is drawn
             return
         import matplotlib.backends.backend_agg  # noqa: F401 - while the parent simulates
@@ -405,9 +433,11 @@ def start_figures(name, out, overwrite=False, spectrum=None, speed=0.0, chi=0.0,
         os.close(r)
         if not msg:  # the run stopped: nothing is drawn
             return
+        go = json.loads(msg)
+        warned(go["shown"])
         from .io import ResultView
 
-        with ResultView(os.fsdecode(msg)) as ds:
+        with ResultView(go["result"]) as ds:
             if png is None:
                 all_figures(ds, out, overwrite)
             else:
@@ -424,20 +454,35 @@ def start_figures(name, out, overwrite=False, spectrum=None, speed=0.0, chi=0.0,
     return FigureJob(wait, w)
 
 
-def _one_line_warnings():
+def _one_line_warnings(defer=False):
     """Show this process's warnings as the command line shows the run's: ``shipsim: warning: ...``, one line,
-    each text once."""
+    each text once. With ``defer`` they are held; the returned ``release(shown)`` prints those held (and shows
+    the later ones at once), skipping the texts in ``shown`` (those the run's process has shown)."""
     import warnings
 
-    seen = set()
+    seen, held = set(), [] if defer else None
 
     def show(message, category, filename, lineno, file=None, line=None):
         text = " ".join(str(message).split())
-        if text not in seen:
-            seen.add(text)
+        if text in seen:
+            return
+        seen.add(text)
+        if held is not None:
+            held.append(text)
+        else:
             print(f"shipsim: warning: {text}", file=sys.stderr)
 
+    def release(shown=()):
+        nonlocal held
+        shown = {" ".join(str(t).split()) for t in shown}
+        seen.update(shown)
+        for text in held or ():
+            if text not in shown:
+                print(f"shipsim: warning: {text}", file=sys.stderr)
+        held = None
+
     warnings.showwarning = show
+    return release
 
 
 def _png(fig):

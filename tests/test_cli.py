@@ -246,7 +246,8 @@ def test_run_draws_its_figures_in_a_child_started_before_the_run(tmp_path, monke
 
 
 def test_a_warning_in_the_figure_child_is_one_line(tmp_path, capfd):
-    """A warning raised while the figure child draws is shown as the run's warnings are: one line, once."""
+    """A warning raised while the figure child draws is shown as the run's warnings are: one line, once, and not
+    at all when the run's process has shown it already."""
     from shipsim import plotting
 
     p = _write(tmp_path, TINY.replace("figures: false", "figures: true"))
@@ -267,8 +268,11 @@ def test_a_warning_in_the_figure_child_is_one_line(tmp_path, capfd):
         capfd.readouterr()
         job = plotting.start_figures("tiny", tmp_path / "b", spectrum=spectrum, rao=rao)
         job.draw(tmp_path / "a" / "tiny.nc")
+        err = capfd.readouterr().err
+        assert err.count("shipsim: warning: the radar figure is noisy\n") == 1, err
+        assert "UserWarning" not in err
+        job = plotting.start_figures("tiny", tmp_path / "c", spectrum=spectrum, rao=rao)
+        job.draw(tmp_path / "a" / "tiny.nc", shown=["the radar  figure is noisy"])  # the run showed it already
+        assert "noisy" not in capfd.readouterr().err
     finally:
         plotting.radar_figure = old
-    err = capfd.readouterr().err
-    assert err.count("shipsim: warning: the radar figure is noisy\n") == 1, err
-    assert "UserWarning" not in err

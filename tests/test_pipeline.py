@@ -284,6 +284,63 @@ def test_adding_a_backend_is_one_class_and_one_registration():
         quick_config(SMALL, backend="half_gain")
 
 
+class _ReportingBackend:
+    """Free space that reports progress within each block, as the ray tracer does."""
+
+    def __init__(self, context):
+        from shipsim.backends.free_space import FreeSpaceBackend
+
+        self.inner, self.on_progress = FreeSpaceBackend(context), None
+
+    def paths(self, block):
+        n = len(block.t)
+        for k in (n // 2, n):
+            if self.on_progress is not None:
+                self.on_progress(k)
+        return self.inner.paths(block)
+
+
+class _FailingBackend:
+    """Free space whose first block has a non-finite gain and whose second block raises."""
+
+    def __init__(self, context):
+        from shipsim.backends.free_space import FreeSpaceBackend
+
+        self.inner, self.calls = FreeSpaceBackend(context), 0
+
+    def paths(self, block):
+        self.calls += 1
+        if self.calls == 2:
+            raise RuntimeError("the second block fails")
+        pt = self.inner.paths(block)
+        pt.gain = np.where(np.arange(pt.gain.shape[1]) == 0, np.nan, pt.gain)
+        return pt
+
+
+LONGER = dict(SMALL, duration_s=6.0)  # 3 blocks of 1000 pulses
+
+
+def test_progress_within_blocks_never_goes_back():
+    """A backend that reports within its blocks is not run one block ahead: the pulses done only grow."""
+    registry.register("reporting", _ReportingBackend)
+    try:
+        seen = []
+        scenario.run(quick_config(LONGER, backend="reporting"), progress=lambda d, t, m="": seen.append(d))
+    finally:
+        registry.unregister("reporting")
+    assert seen == sorted(seen) and seen[-1] == 3000 and len(set(seen)) > 4
+
+
+def test_a_block_s_own_error_is_reported_before_the_next_block_s():
+    """One block ahead, block k's error (a non-finite echo) still comes before an error of block k + 1."""
+    registry.register("failing", _FailingBackend)
+    try:
+        with pytest.raises(ConfigError, match="is not finite at pulse 0"):
+            scenario.run(quick_config(LONGER, backend="failing"))
+    finally:
+        registry.unregister("failing")
+
+
 # -- the retrace scheduler, without a ray tracer -------------------------------------------------------------
 def _rot(angles):
     from shipsim.ship.kinematics import rotation_matrices

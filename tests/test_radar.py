@@ -508,7 +508,7 @@ _WORKER = r"""
 import json, os, signal, sys
 import numpy as np
 from shipsim.radar import kernel_worker
-w = kernel_worker.start()
+w = kernel_worker.start(shared_bytes=800_000)  # two slots of 400 kB: the calls below fit, the big one does not
 assert w is not None and w.alive
 from shipsim.radar import _kernels
 rng = np.random.default_rng(11)
@@ -527,14 +527,14 @@ for name, f, nb in (("compressed", comp, 60), ("raw", raw, 120)):
     out = start.copy()
     b = f(getattr(w, name), out)
     res[name] = bool(np.array_equal(a, b) and b is out)
-kernel_worker.SHARED_BYTES = 1000  # too small for the arrays: the kernel runs here
-res["local"] = bool(np.array_equal(comp(_kernels.compressed, np.zeros((40, 60), complex)),
-                                    comp(w.compressed, np.zeros((40, 60), complex))))
+big_l, big_a = 1000.0 + 30.0 * rng.random((400, 70)), rng.standard_normal((400, 70)) + 0j  # 448 kB: runs here
+res["local"] = bool(np.array_equal(
+    _kernels.compressed(big_l, big_a, 10.0, 0.4, 800.0, table2, 15.0, 256, 60, np.zeros((400, 60), complex)),
+    w.compressed(big_l, big_a, 10.0, 0.4, 800.0, table2, 15.0, 256, 60, np.zeros((400, 60), complex))))
 try:
     w.submit("nope", (np.zeros(1),))()
 except ValueError as e:
     res["error"] = str(e)
-kernel_worker.SHARED_BYTES = 64 * 2**20
 outs = [np.zeros((40, 60), complex) for _ in range(3)]  # three in flight (two slots): collected in any order
 tickets = [w.submit("compressed", (length * (1 + 1e-4 * i), amp, 1 / 0.1, 0.4, 800.0, table2, 15.0, 256, 60, o))
            for i, o in enumerate(outs)]
@@ -542,11 +542,21 @@ got = [tickets[i]() for i in (2, 0, 1)]
 want = [_kernels.compressed(length * (1 + 1e-4 * i), amp, 1 / 0.1, 0.4, 800.0, table2, 15.0, 256, 60,
                             np.zeros((40, 60), complex)) for i in (2, 0, 1)]
 res["pipelined"] = all(np.array_equal(a, b) for a, b in zip(got, want)) and got[0] is outs[2]
-os.kill(w.pid, signal.SIGKILL)  # a dead worker: the kernels here, the same result
+pid = os.fork()  # a process forked later holds none of the worker's connection
+if pid == 0:
+    os._exit(0 if w._sock is None and not w.alive else 1)
+res["forked"] = os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1]) == 0 and w.alive
+two = [w.submit("compressed", (length, amp, 10.0, 0.4, 800.0, table2, 15.0, 256, 60, np.zeros((40, 60), complex)))
+       for _ in range(2)]
+os.kill(w.pid, signal.SIGKILL)  # a dead worker, two calls in flight, a third submitted: the kernels here
 os.waitpid(w.pid, 0)
+third = w.submit("compressed", (length, amp, 10.0, 0.4, 800.0, table2, 15.0, 256, 60, np.zeros((40, 60), complex)))
+ref = _kernels.compressed(length, amp, 10.0, 0.4, 800.0, table2, 15.0, 256, 60, np.zeros((40, 60), complex))
+res["dead_in_flight"] = all(np.array_equal(t(), ref) for t in two + [third])
 res["dead"] = bool(np.array_equal(comp(_kernels.compressed, np.zeros((40, 60), complex)),
                                   comp(w.compressed, np.zeros((40, 60), complex)))) and not w.alive
 w.close()
+w.close()  # again: nothing
 res["again"] = kernel_worker.start() is None  # numba is loaded here now: no worker
 print(json.dumps(res))
 """
@@ -566,7 +576,7 @@ def test_kernel_worker_gives_the_in_process_kernels_results():
     assert r.returncode == 0, r.stderr
     res = json.loads(r.stdout.strip().splitlines()[-1])
     assert res == {"compressed": True, "raw": True, "local": True, "error": "kernel worker: no kernel 'nope'",
-                   "pipelined": True, "dead": True, "again": True}
+                   "pipelined": True, "forked": True, "dead_in_flight": True, "dead": True, "again": True}
 
 
 def test_shipsim_run_with_and_without_the_kernel_worker_writes_the_same_echoes(tmp_path, monkeypatch):

@@ -165,13 +165,24 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
             clutter.reset()  # one sea: every case sees the same clutter
         yield CaseMotion(ci, series)
         # one block ahead: block k's echoes are synthesised (in the kernel worker, when the run has one) while
-        # block k + 1's poses and paths are computed here; noise and clutter are drawn in block order as before
+        # block k + 1's poses and paths are computed here; noise and clutter are drawn in block order as before.
+        # Not for a backend that reports progress within its blocks (a ray tracer: its blocks take far longer than
+        # their echoes, and its progress would run ahead of the blocks done)
+        ahead = not hasattr(backend, "on_progress")
         pending = None
         for s in range(0, npulses, step):
-            nxt = start(ci, series, s)
+            try:
+                nxt = start(ci, series, s)
+            except BaseException:
+                if pending is not None:  # the earlier block's own error, if it has one, is the one to report
+                    finish(*pending)
+                raise
             if pending is not None:
                 yield finish(*pending)
             pending = nxt
+            if not ahead:
+                yield finish(*pending)
+                pending = None
         if pending is not None:
             yield finish(*pending)
 

@@ -31,9 +31,8 @@ import numpy as np
 #: start the worker only where os.fork exists (elsewhere :func:`start` returns None: the kernels run in-process)
 ENABLED = hasattr(os, "fork")
 
-#: size of the shared memory of a worker [bytes] (virtual: pages are touched as used), split into
-#: :attr:`KernelWorker.SLOTS` parts, one per call in flight; one block of the paper run needs 3.7 MB. Read when a
-#: worker starts; a smaller value set later takes effect at once
+#: size of the shared memory of a worker started from now on [bytes] (virtual: pages are touched as used), split
+#: into :attr:`KernelWorker.SLOTS` parts, one per call in flight; one block of the paper run needs 3.7 MB
 SHARED_BYTES = 64 * 2**20
 
 _ALIGN = 64
@@ -126,33 +125,65 @@ class KernelWorker:
     #: calls in flight at once (each has SHARED_BYTES / SLOTS of the shared memory)
     SLOTS = 2
 
-    def __init__(self):
+    def __init__(self, shared_bytes=None):
         import collections
         import mmap
         import socket
+        import weakref
 
+        size = int(SHARED_BYTES if shared_bytes is None else shared_bytes)
+        self._slot_bytes = size // self.SLOTS // _ALIGN * _ALIGN  # fixed for the worker's life, aligned
+        self._flight = collections.deque()  # tickets sent, oldest first
+        self._next_slot, self._lock, self._sock, self.pid = 0, threading.RLock(), None, None
         for stream in (sys.stdout, sys.stderr):  # nothing buffered here may be written twice
             stream.flush()
-        shm = mmap.mmap(-1, SHARED_BYTES)  # anonymous and shared: the worker sees what this process writes
-        mine, theirs = socket.socketpair()
-        pid = os.fork()
+        shm = mmap.mmap(-1, max(size, _ALIGN))  # anonymous and shared: the worker sees what this process writes
+        try:
+            mine, theirs = socket.socketpair()
+        except BaseException:
+            shm.close()
+            raise
+        # Ctrl-C is held across the fork, so that neither process can be interrupted before it knows what it is
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            pid = os.fork()
+        except BaseException:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+            for x in (mine, theirs, shm):
+                x.close()
+            raise
         if pid == 0:  # the worker: never returns, never runs the parent's exit handlers
             try:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)  # the run's to handle; it kills this process
+                signal.pthread_sigmask(signal.SIG_SETMASK, old)
                 mine.close()
                 _serve(theirs, shm)
             except BaseException:  # noqa: BLE001 - the run falls back to its own kernels
                 pass
             finally:
                 os._exit(0)
-        theirs.close()
-        self.pid, self._sock, self._shm, self._lock = pid, mine, shm, threading.RLock()
-        self._flight = collections.deque()  # tickets sent, oldest first
-        self._next_slot = 0
+        try:
+            theirs.close()
+            self.pid, self._sock, self._shm = pid, mine, shm
+            ref = weakref.ref(self)
+            # a process forked from here later (the figure child) must not hold the worker's socket open
+            os.register_at_fork(after_in_child=lambda: ref() is not None and ref()._forget())
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+    def _forget(self):
+        """In a process forked from this one: drop the worker's socket and memory here (the worker is not ours)."""
+        sock, self._sock = self._sock, None
+        if sock is not None:
+            sock.close()
+            self._shm.close()
+        self._flight.clear()
+        self.pid = None
 
     @property
     def alive(self):
         """True while the worker serves (False after :meth:`close`, or once a call found it gone)."""
-        return self._sock is not None
+        return self._sock is not None and self.pid is not None
 
     def compressed(self, *args):
         """:func:`shipsim.radar._kernels.compressed` (same arguments, same result) run by the worker."""
@@ -169,8 +200,10 @@ class KernelWorker:
             ticket = _Ticket(self, name, args)
             if self._sock is None:
                 return ticket
-            while len(self._flight) >= self.SLOTS:
-                self._flight[0].wait()
+            while len(self._flight) >= self.SLOTS and self._sock is not None:
+                self._receive(self._flight[0])  # its error, if any, stays with its own ticket
+            if self._sock is None:  # the worker died meanwhile
+                return ticket
             slot = self._next_slot
             ticket.placed = self._placed(args, slot) if isinstance(args[-1], np.ndarray) else None
             if ticket.placed is None:  # too big for the shared memory: copying it through the socket would take
@@ -190,7 +223,7 @@ class KernelWorker:
 
     def _placed(self, args, slot):
         """``args`` with its arrays copied into shared-memory slot ``slot`` (None if they do not fit)."""
-        size = min(SHARED_BYTES, len(self._shm)) // self.SLOTS
+        size = self._slot_bytes
         if sum(a.nbytes + _ALIGN for a in args if isinstance(a, np.ndarray)) > size:
             return None
         placed, off = [], slot * size
@@ -225,23 +258,27 @@ class KernelWorker:
 
     def close(self):
         """Stop the worker now (it holds nothing that must be saved) and reap it; calls still in flight then run
-        in this process."""
-        sock, self._sock = self._sock, None
-        if sock is None:
+        in this process. Safe to call again, also after an interrupted close."""
+        pid = self.pid
+        if pid is None:
             return
-        for t in self._flight:
-            t.sent = False
-        self._flight.clear()
-        sock.close()
-        self._shm.close()
         try:
-            os.kill(self.pid, signal.SIGKILL)
+            os.kill(pid, signal.SIGKILL)
         except ProcessLookupError:
             pass
-        try:
-            os.waitpid(self.pid, 0)
-        except ChildProcessError:
-            pass
+        finally:
+            try:
+                os.waitpid(pid, 0)
+            except ChildProcessError:
+                pass
+            self.pid = None
+            for t in self._flight:
+                t.sent = False
+            self._flight.clear()
+            sock, self._sock = self._sock, None
+            if sock is not None:
+                sock.close()
+                self._shm.close()
 
     def __enter__(self):
         return self
@@ -272,14 +309,14 @@ class _Ticket:
     __call__ = wait
 
 
-def start():
-    """A started :class:`KernelWorker`, or None: where :data:`ENABLED` is False, where numba is imported here
-    already (then the kernels load quickly here, and numba's threading layer must not be forked), where other
-    threads run (a fork copies only this one), or where the fork fails. numpy, which both processes need, is
-    imported before the fork, so only once."""
+def start(shared_bytes=None):
+    """A started :class:`KernelWorker` (``shared_bytes``: its shared memory, default :data:`SHARED_BYTES`), or
+    None: where :data:`ENABLED` is False, where numba is imported here already (then the kernels load quickly
+    here, and numba's threading layer must not be forked), where other threads run (a fork copies only this one),
+    or where the fork fails. numpy, which both processes need, is imported before the fork, so only once."""
     if not ENABLED or "numba" in sys.modules or threading.active_count() > 1:
         return None
     try:
-        return KernelWorker()
+        return KernelWorker(shared_bytes)
     except OSError:
         return None

@@ -57,6 +57,17 @@ class ShipTrack:
         return self.speed * np.array([np.cos(self.course), np.sin(self.course), 0.0])
 
 
+def _rotate(R, b):
+    """R[t] @ b[n] for R [Nt, 3, 3] and b [N, 3] -> [Nt, N, 3], written out as elementwise products and sums: the
+    same IEEE operations in the same order on every machine and thread count (a BLAS matmul picks its kernel per
+    CPU), and twice as quick as einsum here."""
+    out = np.empty((R.shape[0], b.shape[0], 3))
+    for i in range(3):
+        np.add(R[:, i, 0, None] * b[None, :, 0] + R[:, i, 1, None] * b[None, :, 1], R[:, i, 2, None] * b[None, :, 2],
+               out=out[..., i])
+    return out
+
+
 def _cross(w, r):
     """w x r for w [Nt, 3] and r [Nt, N, 3] -> [Nt, N, 3] (np.cross's result, without its broadcasting copies)."""
     out = np.empty_like(r)
@@ -87,8 +98,7 @@ def scatterer_states(track, motion, body_points, sl=slice(None), angular=False):
     ez = np.array([0.0, 0.0, 1.0])
     ref = track.mean_position(t) + d[0][:, None] * ex + d[1][:, None] * ey + d[2][:, None] * ez
     vref = track.velocity[None, :] + v[0][:, None] * ex + v[1][:, None] * ey + v[2][:, None] * ez
-    # rel[t, n] = R[t] @ b[n]: one batched matrix product (einsum takes twice as long here)
-    rel = np.matmul(np.asarray(body_points, dtype=float)[None, :, :], R.swapaxes(1, 2))
+    rel = _rotate(R, np.asarray(body_points, dtype=float))
     pos = ref[:, None, :] + rel
     vel = vref[:, None, :] + _cross(w, rel)
     if angular:
