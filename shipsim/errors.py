@@ -30,6 +30,18 @@ def short_repr(value, n=80):
     return r if len(r) <= n else r[: max(0, n - 3)] + "..."
 
 
+def check_count(name, value):
+    """Return ``int(value)``; raise a plain ``ValueError`` naming ``name`` (the caller's parameter) unless
+    ``value`` is an integer >= 1."""
+    try:
+        n = int(value)
+    except (TypeError, ValueError, OverflowError):
+        n = 0
+    if n < 1:
+        raise ValueError(f"{name}: must be an integer >= 1, got {short_repr(value)}")
+    return n
+
+
 def check_positive(name, value, allow_zero=False):
     """Return ``float(value)``; raise a plain ``ValueError`` naming ``name`` (the caller's parameter) unless
     ``value`` is a finite number > 0 (>= 0 with ``allow_zero``)."""

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import check_positive, short_repr
+from ..errors import check_count, check_positive, short_repr
 from ..sea.encounter import encounter_frequency, encounter_jacobian
 from ..sea.spreading import SPREADING_KINDS, direction_quadrature
 from .rao import DOFS
@@ -262,12 +262,7 @@ def synthesize_motion(spectrum, rao, speed, chi0, *, dofs=DOFS, num_frequencies=
     jitter : frequency jitter as a fraction of each bin's rms frequency spread (0 = at the rate centroid)
     """
     enabled = _checked_dofs(dofs)
-    try:
-        n = int(num_frequencies)
-    except (TypeError, ValueError, OverflowError):
-        n = 0
-    if n < 1:
-        raise ValueError(f"num_frequencies: must be an integer >= 1, got {short_repr(num_frequencies)}")
+    n = check_count("num_frequencies", num_frequencies)
     speed = check_positive("speed", speed, allow_zero=True)
     # checked here so that the message names this function's parameters, not direction_bins' (s, n)
     if not isinstance(spreading, str) or spreading not in SPREADING_KINDS:
@@ -276,18 +271,8 @@ def synthesize_motion(spectrum, rao, speed, chi0, *, dofs=DOFS, num_frequencies=
     if spreading == "cos2s":
         spreading_s = check_positive("spreading_s", spreading_s)
     if spreading != "none":
-        try:
-            nd_ok = int(num_directions) >= 1
-        except (TypeError, ValueError, OverflowError):
-            nd_ok = False
-        if not nd_ok:
-            raise ValueError(f"num_directions: must be an integer >= 1, got {short_repr(num_directions)}")
-    try:
-        nq = int(direction_nodes)
-    except (TypeError, ValueError, OverflowError):
-        nq = 0
-    if nq < 1:
-        raise ValueError(f"direction_nodes: must be an integer >= 1, got {short_repr(direction_nodes)}")
+        check_count("num_directions", num_directions)
+    nq = check_count("direction_nodes", direction_nodes)
     try:
         jit_frac = float(jitter)
     except (TypeError, ValueError):

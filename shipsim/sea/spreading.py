@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ..errors import check_positive, short_repr
+from ..errors import check_count, check_positive, short_repr
 
 SPREADING_KINDS = ("none", "cos2s", "cos2")
 
@@ -47,12 +47,7 @@ def direction_bins(theta0, kind, s=10.0, n=15):
     """
     if kind == "none":
         return np.array([float(theta0)]), np.array([1.0])
-    try:
-        ok = int(n) >= 1
-    except (TypeError, ValueError, OverflowError):
-        ok = False
-    if not ok:
-        raise ValueError(f"n: must be an integer >= 1, got {short_repr(n)}")
+    check_count("n", n)
     half = np.pi if kind == "cos2s" else np.pi / 2
     edges = np.linspace(-half, half, int(n) + 1)
     x, wq = np.polynomial.legendre.leggauss(20)
