@@ -228,30 +228,16 @@ PARALLEL = hasattr(os, "fork")
 
 
 def _forked(fn):
-    """Run ``fn()`` in a forked child process; returns ``wait()``, which reaps the child and raises what ``fn``
-    raised there (a :class:`ShipsimError` with its message; anything else as a RuntimeError naming it).
-    ``wait.pid`` is the child's process id. Ctrl-C is held across the fork, so that an interrupt cannot reach
-    the child before it knows it is the child."""
-    import signal
-    import warnings
+    """Run ``fn()`` in a forked child process (:func:`shipsim.forking.fork`); returns ``wait()``, which reaps the
+    child and raises what ``fn`` raised there (a :class:`ShipsimError` with its message; anything else as a
+    RuntimeError naming it). ``wait.pid`` is the child's process id."""
+    from .forking import fork
 
-    for stream in (sys.stdout, sys.stderr):  # nothing buffered here may be written twice
-        stream.flush()
     r, w = os.pipe()
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", DeprecationWarning)  # Python >= 3.12 warns on fork with threads
-            pid = os.fork()
-    except BaseException:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
-        os.close(r)
-        os.close(w)
-        raise
-    if pid == 0:  # the child: never returns, never runs the parent's exit handlers
+
+    def child():
         code, msg = 0, b""
         try:
-            signal.pthread_sigmask(signal.SIG_SETMASK, old)
             os.close(r)
             fn()
         except ShipsimError as e:
@@ -260,13 +246,16 @@ def _forked(fn):
             code = 130
         except BaseException as e:  # noqa: BLE001 - reported to the parent
             code, msg = 1, f"{type(e).__name__}: {e}".encode()
-        finally:
-            try:
-                sys.stderr.flush()
-                os.write(w, msg[:4000])
-            finally:
-                os._exit(code)
-    signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        sys.stderr.flush()
+        os.write(w, msg[:4000])
+        return code
+
+    try:
+        pid = fork(child)
+    except BaseException:
+        os.close(r)
+        os.close(w)
+        raise
     os.close(w)
 
     def wait():

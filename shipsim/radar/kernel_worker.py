@@ -94,7 +94,6 @@ class _InShared:
 def _serve(sock, shm):
     """The worker's loop: (name, args) in, (True, None) or (False, exception) out, until the socket closes. The
     array arguments are in the shared memory and used in place there (the output too)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the run's to handle; it closes or kills this process
     _warm()
     while True:
         try:
@@ -131,45 +130,40 @@ class KernelWorker:
         import socket
         import weakref
 
+        from ..forking import fork
+
         size = int(SHARED_BYTES if shared_bytes is None else shared_bytes)
         self._slot_bytes = size // self.SLOTS // _ALIGN * _ALIGN  # fixed for the worker's life, aligned
         self._flight = collections.deque()  # tickets sent, oldest first
         self._next_slot, self._lock, self._sock, self.pid = 0, threading.RLock(), None, None
-        for stream in (sys.stdout, sys.stderr):  # nothing buffered here may be written twice
-            stream.flush()
         shm = mmap.mmap(-1, max(size, _ALIGN))  # anonymous and shared: the worker sees what this process writes
         try:
             mine, theirs = socket.socketpair()
         except BaseException:
             shm.close()
             raise
-        # Ctrl-C is held across the fork, so that neither process can be interrupted before it knows what it is
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-        try:
-            pid = os.fork()
-        except BaseException:
-            signal.pthread_sigmask(signal.SIG_SETMASK, old)
-            for x in (mine, theirs, shm):
-                x.close()
-            raise
-        if pid == 0:  # the worker: never returns, never runs the parent's exit handlers
+
+        def serve():
+            mine.close()
             try:
-                signal.signal(signal.SIGINT, signal.SIG_IGN)  # the run's to handle; it kills this process
-                signal.pthread_sigmask(signal.SIG_SETMASK, old)
-                mine.close()
                 _serve(theirs, shm)
             except BaseException:  # noqa: BLE001 - the run falls back to its own kernels
                 pass
-            finally:
-                os._exit(0)
-        try:
+
+        def adopt(pid):  # still with Ctrl-C held: the worker is recorded before an interrupt can arrive
             theirs.close()
             self.pid, self._sock, self._shm = pid, mine, shm
             ref = weakref.ref(self)
             # a process forked from here later (the figure child) must not hold the worker's socket open
             os.register_at_fork(after_in_child=lambda: ref() is not None and ref()._forget())
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+        try:
+            fork(serve, ignore_sigint=True, in_parent=adopt)  # the run handles Ctrl-C; it kills the worker
+        except BaseException:
+            if self.pid is None:
+                for x in (mine, theirs, shm):
+                    x.close()
+            raise
 
     def _forget(self):
         """In a process forked from this one: drop the worker's socket and memory here (the worker is not ours)."""
