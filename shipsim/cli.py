@@ -96,47 +96,7 @@ def _load(arg):
     return config.load(scenario_path(arg))
 
 
-class _Prepare:
-    """The run's progress callback that also starts the figure job's preparation once the first pulses are done
-    (the run's start-up is then over: the figure child's matplotlib import no longer competes with it)."""
-
-    def __init__(self, bar, job):
-        self.bar, self.job = bar, job
-
-    def __call__(self, done, total, message=""):
-        if done > 0 and self.job is not None:
-            self.job.prepare()
-            self.job = None
-        self.bar(done, total, message)
-
-
-def _start_figures(cfg, p, out, overwrite):
-    """The run's figures started in a child process before the first pulse (plotting.FigureJob: matplotlib is
-    imported and the sea figure drawn while the run goes), or None (no figures, or no os.fork)."""
-    if not cfg.outputs.figures:
-        return None
-    from . import plotting
-    from .constants import KNOT
-    from .pipeline.build import PendingBEM
-
-    rao = None if isinstance(p.rao, PendingBEM) else p.rao  # a pending solve happens in the run, not twice
-    return plotting.start_figures(cfg.name, out, overwrite, spectrum=p.spectrum, speed=cfg.ship.speed_kn * KNOT,
-                                  chi=math.radians(cfg.sea.heading_deg), rao=rao)
-
-
 def cmd_run(args):
-    from .radar import kernel_worker
-
-    # numba and the echo kernels load in a helper process while this one reads, checks and plans the scenario
-    worker = kernel_worker.start()
-    try:
-        return _run(args, worker)
-    finally:
-        if worker is not None:
-            worker.close()
-
-
-def _run(args, worker):
     from . import io
     from .pipeline import build
     from .pipeline.run import run
@@ -152,28 +112,18 @@ def _run(args, worker):
         _check_space(out, p.estimates["file_bytes"])
         bar = _Bar(cfg.name, not args.quiet and (sys.stderr.isatty() or args.progress))
         out.mkdir(parents=True, exist_ok=True)
-        job = None
         try:
-            job = _start_figures(cfg, p, out, args.overwrite)
             # echoes stream into the result file block by block: memory stays bounded for any record length
             with io.ResultWriter(files["result"], overwrite=args.overwrite) as sink:
-                res = run(cfg, progress=_Prepare(bar, job), plan=p, sink=sink, kernels=worker)
-            if worker is not None:
-                worker.close()  # its memory and threads are not needed by the figures
-        except BaseException:
-            if job is not None:
-                job.cancel()
-            raise
+                res = run(cfg, progress=bar, plan=p, sink=sink)
         finally:
             bar.close()
-    shown = _show_warnings(caught)
-    if job is not None:
-        job.draw(files["result"], shown=shown)
-    elif cfg.outputs.figures:
-        from . import plotting
+        if cfg.outputs.figures:
+            from . import plotting
 
-        with io.ResultView(files["result"]) as ds:  # reads only what the figures draw
-            plotting.all_figures(ds, out, overwrite=args.overwrite, spectrum=res.spectrum, rao=res.rao)
+            with io.ResultView(files["result"]) as ds:  # reads only what the figures draw
+                plotting.all_figures(ds, out, overwrite=args.overwrite, spectrum=res.spectrum, rao=res.rao)
+    _show_warnings(caught)
     print(f"shipsim: {cfg.name}: {res.info['num_pulses']} pulses x {res.info['num_range_bins']} range bins, "
           f"{res.info['num_scatterers']} scatterers, backend {cfg.backend}, "
           f"{res.info['timing_s']['total']:.2f} s; reference SNR {res.info['snr_reference_db']:.1f} dB")

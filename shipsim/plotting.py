@@ -10,13 +10,10 @@
 from __future__ import annotations
 
 import math
-import os
-import sys
 
 import numpy as np
 
 from .choices import DOFS
-from .errors import ShipsimError
 from .io import atomic_write, check_writable
 
 
@@ -221,64 +218,10 @@ def figure_files(name, out):
             "sea": out / f"{name}_sea.png"}
 
 
-#: draw the radar and sea figures in a forked child process while this one draws the spectrograms: one after the
-#: other the three figures of the paper run take ~0.75 s, side by side on two cores ~0.4 s (docs/benchmarks.md).
-#: False, or no os.fork (Windows), draws them here one after the other.
-PARALLEL = hasattr(os, "fork")
-
-
-def _forked(fn):
-    """Run ``fn()`` in a forked child process (:func:`shipsim.forking.fork`); returns ``wait()``, which reaps the
-    child and raises what ``fn`` raised there (a :class:`ShipsimError` with its message; anything else as a
-    RuntimeError naming it). ``wait.pid`` is the child's process id."""
-    from .forking import fork
-
-    r, w = os.pipe()
-
-    def child():
-        code, msg = 0, b""
-        try:
-            os.close(r)
-            fn()
-        except ShipsimError as e:
-            code, msg = 2, str(e).encode()
-        except KeyboardInterrupt:
-            code = 130
-        except BaseException as e:  # noqa: BLE001 - reported to the parent
-            code, msg = 1, f"{type(e).__name__}: {e}".encode()
-        sys.stderr.flush()
-        os.write(w, msg[:4000])
-        return code
-
-    try:
-        pid = fork(child)
-    except BaseException:
-        os.close(r)
-        os.close(w)
-        raise
-    os.close(w)
-
-    def wait():
-        try:
-            msg = b"".join(iter(lambda: os.read(r, 65536), b""))
-        finally:
-            os.close(r)
-            code = os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
-        if code == 130:
-            raise KeyboardInterrupt
-        if code == 2:
-            raise ShipsimError(msg.decode(errors="replace"))
-        if code != 0:
-            raise RuntimeError(f"drawing the figures failed ({msg.decode(errors='replace') or f'exit code {code}'})")
-
-    wait.pid = pid
-    return wait
-
-
 def all_figures(ds, out, overwrite=False, spectrum=None, rao=None):
     """Draw every figure of a result Dataset into ``out``; the sea figure rebuilds the spectrum and RAOs from the
-    stored config when not given. Returns the paths. With :data:`PARALLEL` the radar and sea figures are drawn in
-    a forked child process at the same time as the spectrograms."""
+    stored config when not given. Returns the paths (every file is refused up front when it exists and
+    ``overwrite`` is False, before any is drawn)."""
     from pathlib import Path
 
     from .constants import KNOT
@@ -305,182 +248,13 @@ def _sea_inputs(cfg):
 
 
 def _draw(ds, files, overwrite, sea):
-    """The spectrogram figure here; the radar figure and ``sea()`` in a forked child with :data:`PARALLEL`."""
-    def others():
-        radar_figure(ds, files["radar"], overwrite)
-        sea()
-
-    if not PARALLEL:
-        spectrogram_figure(ds, files["spectrograms"], overwrite)
-        others()
-        return files
-    import matplotlib.backends.backend_agg  # noqa: F401 - imported once, before the fork, for both processes
-    import matplotlib.figure  # noqa: F401
-
-    for p in files.values():  # refuse before drawing anything, in the order the serial drawing met them
-        check_writable(p, overwrite)
-    wait = _forked(others)
-    try:
-        spectrogram_figure(ds, files["spectrograms"], overwrite)
-    except BaseException:
-        try:
-            wait()
-        except BaseException:  # noqa: BLE001 - this process's error is the one to report
-            pass
-        raise
-    wait()
-    return files
-
-
-class FigureJob:
-    """The figures of a run drawn by a child process forked before the run (:func:`start_figures`).
-
-    The child waits until :meth:`prepare` (the run has its first echoes: its own start-up, numba's included, is
-    over), then imports matplotlib and renders the sea figure in memory (it needs only the sea and the RAOs) while
-    the run goes on; :meth:`draw` hands it the finished result file, and it draws the spectrograms there and the
-    radar figure in a grandchild, side by side, as :func:`all_figures` does. The files are those
-    :func:`all_figures` writes for that result (tested pixel for pixel). :meth:`cancel` (the run failed or was
-    interrupted) makes the child exit without writing anything."""
-
-    def __init__(self, wait, go):
-        self._wait, self._go, self._prepared = wait, go, False
-
-    def prepare(self):
-        """Let the child import matplotlib and render the sea figure now (once; :meth:`draw` implies it)."""
-        if self._go is not None and not self._prepared:
-            self._prepared = True
-            try:
-                os.write(self._go, b"p")
-            except BrokenPipeError:  # the child has already stopped: draw() reports why
-                pass
-
-    def draw(self, result, shown=()):
-        """Draw the figures of the finished result file ``result``; returns when they are written, raising what
-        the child raised (:func:`_forked`'s rules). ``shown``: the warning texts this process has shown already
-        (the child does not repeat them; it shows its others, one line each, now that the run is over)."""
-        import json
-
-        self.prepare()
-        go, self._go = self._go, None
-        try:
-            data = json.dumps({"result": os.fsdecode(os.fspath(result)), "shown": list(shown)}).encode()
-            while data:  # the child reads it all before drawing
-                data = data[os.write(go, data):]
-        except BrokenPipeError:  # the child has already stopped: wait() reports why
-            pass
-        finally:
-            os.close(go)
-        self._wait()
-
-    def cancel(self):
-        """Stop the child without drawing anything and reap it (its errors are not reported). Before
-        :meth:`draw` the child has written nothing, so it is killed at once rather than left to finish its
-        preparation."""
-        import signal
-
-        if self._go is None:
-            return
-        os.close(self._go)
-        self._go = None
-        try:
-            os.kill(self._wait.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        try:
-            self._wait()
-        except BaseException:  # noqa: BLE001 - the run's own error is the one to report
-            pass
-
-
-def start_figures(name, out, overwrite=False, spectrum=None, speed=0.0, chi=0.0, rao=None):
-    """Start drawing the figures of the run ``name`` (files :func:`figure_files` in ``out``) before it runs:
-    a :class:`FigureJob`, or None without :data:`PARALLEL` (then call :func:`all_figures` after the run).
-    ``spectrum`` and ``rao`` (the run's sea and RAOs; ``speed`` [m/s], ``chi`` encounter angle [rad]) let the
-    child render the sea figure while the run goes; without them it is drawn from the result file's config.
-    Refuses an existing figure (without ``overwrite``) here, before the run."""
-    from pathlib import Path
-
-    files = figure_files(name, Path(out))
+    """The three figures, one after the other (each existing file refused before any is drawn)."""
     for p in files.values():
         check_writable(p, overwrite)
-    if not PARALLEL:
-        return None
-    r, w = os.pipe()
-
-    def child():
-        import json
-
-        os.close(w)
-        warned = _one_line_warnings(defer=True)  # held until the run is over (not inside its progress bar)
-        if os.read(r, 1) != b"p":  # the run stopped before its first echoes: nothing is drawn
-            return
-        import matplotlib.backends.backend_agg  # noqa: F401 - while the parent simulates
-        import matplotlib.figure  # noqa: F401
-
-        png = _png(_sea_figure(spectrum, speed, chi, rao)) if spectrum is not None and rao is not None else None
-        msg = b"".join(iter(lambda: os.read(r, 65536), b""))
-        os.close(r)
-        if not msg:  # the run stopped: nothing is drawn
-            return
-        go = json.loads(msg)
-        warned(go["shown"])
-        from .io import ResultView
-
-        with ResultView(go["result"]) as ds:
-            if png is None:
-                all_figures(ds, out, overwrite)
-            else:
-                _draw(ds, files, overwrite,
-                      lambda: atomic_write(files["sea"], lambda tmp: Path(tmp).write_bytes(png), overwrite))
-
-    try:
-        wait = _forked(child)
-    except BaseException:
-        os.close(w)
-        raise
-    finally:
-        os.close(r)
-    return FigureJob(wait, w)
-
-
-def _one_line_warnings(defer=False):
-    """Show this process's warnings as the command line shows the run's: ``shipsim: warning: ...``, one line,
-    each text once. With ``defer`` they are held; the returned ``release(shown)`` prints those held (and shows
-    the later ones at once), skipping the texts in ``shown`` (those the run's process has shown)."""
-    import warnings
-
-    seen, held = set(), [] if defer else None
-
-    def show(message, category, filename, lineno, file=None, line=None):
-        text = " ".join(str(message).split())
-        if text in seen:
-            return
-        seen.add(text)
-        if held is not None:
-            held.append(text)
-        else:
-            print(f"shipsim: warning: {text}", file=sys.stderr)
-
-    def release(shown=()):
-        nonlocal held
-        shown = {" ".join(str(t).split()) for t in shown}
-        seen.update(shown)
-        for text in held or ():
-            if text not in shown:
-                print(f"shipsim: warning: {text}", file=sys.stderr)
-        held = None
-
-    warnings.showwarning = show
-    return release
-
-
-def _png(fig):
-    """The PNG bytes :func:`save_figure` would write for ``fig``."""
-    import io
-
-    buf = io.BytesIO()
-    fig.savefig(buf, dpi=DPI, format="png")
-    return buf.getvalue()
+    spectrogram_figure(ds, files["spectrograms"], overwrite)
+    radar_figure(ds, files["radar"], overwrite)
+    sea()
+    return files
 
 
 def clutter_figure(rows, path, overwrite=False):

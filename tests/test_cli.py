@@ -170,24 +170,28 @@ def test_bench_accuracy_quick_runs(tmp_path):
 
 
 @pytest.mark.filterwarnings("ignore:Degrees of freedom")  # nanstd of a 1 s record's short Doppler series
-def test_figures_drawn_side_by_side_equal_serial_ones(tmp_path, monkeypatch, capsys):
-    """shipsim plot: the radar and sea figures come from a forked child (plotting.PARALLEL); the PNGs are the ones
-    the serial drawing makes, an existing figure is refused before anything is drawn, and a failure in the child
-    is reported by the parent."""
+def test_run_figures_equal_plot_figures_and_are_refused_before_drawing(tmp_path, monkeypatch, capsys):
+    """shipsim run draws its figures in its own process after the run (no forked child): the PNGs are the ones
+    shipsim plot draws from the result file; an existing figure is refused before anything is drawn; a failure
+    while drawing propagates with its own type and message."""
+    import os
+
     from PIL import Image
 
     from shipsim import io, plotting
 
+    pid = os.getpid()
+    forked = []
+    monkeypatch.setattr(os, "fork", lambda: forked.append(1) or pid)  # the library must never fork
     p = _write(tmp_path, TINY.replace("figures: false", "figures: true"))
     assert main(["run", str(p), "--out", str(tmp_path / "a"), "--quiet"]) == 0
     nc = tmp_path / "a" / "tiny.nc"
-    monkeypatch.setattr(plotting, "PARALLEL", False)
     assert main(["plot", str(nc), "--out", str(tmp_path / "serial")]) == 0
+    assert not forked
     for kind, f in plotting.figure_files("tiny", tmp_path / "a").items():
         a = np.asarray(Image.open(f))
         b = np.asarray(Image.open(tmp_path / "serial" / f.name))
         np.testing.assert_array_equal(a, b, err_msg=kind)
-    monkeypatch.setattr(plotting, "PARALLEL", True)
     out = tmp_path / "b"
     out.mkdir()
     (out / "tiny_sea.png").write_text("keep")
@@ -200,79 +204,5 @@ def test_figures_drawn_side_by_side_equal_serial_ones(tmp_path, monkeypatch, cap
         raise ValueError("no radar today")
 
     monkeypatch.setattr(plotting, "radar_figure", broken)
-    with io.ResultView(nc) as ds, pytest.raises(RuntimeError, match="ValueError: no radar today"):
+    with io.ResultView(nc) as ds, pytest.raises(ValueError, match="no radar today"):
         plotting.all_figures(ds, tmp_path / "c")
-
-
-@pytest.mark.filterwarnings("ignore:Degrees of freedom")
-def test_run_draws_its_figures_in_a_child_started_before_the_run(tmp_path, monkeypatch, capsys):
-    """shipsim run starts its figures in a child process before the first pulse (plotting.FigureJob): the PNGs
-    are those shipsim plot draws serially from the result file; a cancelled job writes nothing; a failure in the
-    child is reported by the parent."""
-    from PIL import Image
-
-    from shipsim import plotting
-
-    p = _write(tmp_path, TINY.replace("figures: false", "figures: true"))
-    started = []
-    real = plotting.start_figures
-    monkeypatch.setattr(plotting, "start_figures", lambda *a, **k: started.append(k) or real(*a, **k))
-    assert main(["run", str(p), "--out", str(tmp_path / "a"), "--quiet"]) == 0
-    assert len(started) == 1 and started[0]["rao"] is not None  # the sea figure was rendered during the run
-    monkeypatch.setattr(plotting, "PARALLEL", False)
-    assert main(["plot", str(tmp_path / "a" / "tiny.nc"), "--out", str(tmp_path / "serial")]) == 0
-    for kind, f in plotting.figure_files("tiny", tmp_path / "a").items():
-        np.testing.assert_array_equal(np.asarray(Image.open(f)), np.asarray(Image.open(tmp_path / "serial" / f.name)),
-                                      err_msg=kind)
-    monkeypatch.setattr(plotting, "PARALLEL", True)
-    cfg = config.load(p)
-    spectrum, rao = plotting._sea_inputs(cfg.to_dict())
-    for prepared in (False, True):  # cancelled before or after the child imported matplotlib
-        job = plotting.start_figures("tiny", tmp_path / "b", spectrum=spectrum, rao=rao)
-        if prepared:
-            job.prepare()
-        job.cancel()
-        assert not (tmp_path / "b").exists() or list((tmp_path / "b").iterdir()) == []
-
-    def broken(*a, **k):
-        raise ValueError("no spectrogram today")
-
-    monkeypatch.setattr(plotting, "spectrogram_figure", broken)
-    job = plotting.start_figures("tiny", tmp_path / "c", spectrum=spectrum, rao=rao)
-    with pytest.raises(RuntimeError, match="ValueError: no spectrogram today"):
-        job.draw(tmp_path / "a" / "tiny.nc")
-    with pytest.raises(Exception, match="tiny_spectrograms.png: exists"):  # refused before the run, here
-        plotting.start_figures("tiny", tmp_path / "a")
-
-
-def test_a_warning_in_the_figure_child_is_one_line(tmp_path, capfd):
-    """A warning raised while the figure child draws is shown as the run's warnings are: one line, once, and not
-    at all when the run's process has shown it already."""
-    from shipsim import plotting
-
-    p = _write(tmp_path, TINY.replace("figures: false", "figures: true"))
-    assert main(["run", str(p), "--out", str(tmp_path / "a"), "--quiet"]) == 0
-    cfg = config.load(p)
-    spectrum, rao = plotting._sea_inputs(cfg.to_dict())
-    real = plotting.radar_figure
-
-    def noisy(*a, **k):
-        import warnings
-
-        for _ in range(2):
-            warnings.warn("the radar\n  figure is   noisy", UserWarning)
-        return real(*a, **k)
-
-    plotting.radar_figure, old = noisy, plotting.radar_figure
-    try:
-        capfd.readouterr()
-        job = plotting.start_figures("tiny", tmp_path / "b", spectrum=spectrum, rao=rao)
-        job.draw(tmp_path / "a" / "tiny.nc")
-        err = capfd.readouterr().err
-        assert err.count("shipsim: warning: the radar figure is noisy\n") == 1, err
-        assert "UserWarning" not in err
-        job = plotting.start_figures("tiny", tmp_path / "c", spectrum=spectrum, rao=rao)
-        job.draw(tmp_path / "a" / "tiny.nc", shown=["the radar  figure is noisy"])  # the run showed it already
-        assert "noisy" not in capfd.readouterr().err
-    finally:
-        plotting.radar_figure = old

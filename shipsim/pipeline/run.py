@@ -74,16 +74,14 @@ class RunResult:
         return to_dataset(self)
 
 
-def run(cfg, progress=None, keep_raw=None, plan=None, sink=None, kernels=None):
+def run(cfg, progress=None, keep_raw=None, plan=None, sink=None):
     """Run a validated scenario (:class:`shipsim.config.Scenario`). Returns :class:`RunResult`.
 
     ``progress``: None, or a callable ``progress(done, total, message)`` with pulses done over all cases;
     ``keep_raw``: override ``outputs.raw_iq``; ``plan``: the :func:`shipsim.pipeline.build.plan` of ``cfg`` when
     the caller has it already; ``sink``: a :class:`shipsim.io.ResultWriter` (open) to stream the echoes and the
     per-scatterer Doppler into block by block, in bounded memory (the cases' ``echo``, ``doppler`` and ``raw`` are
-    then None, except ``echo`` with ``processing.range_bins: incoherent``); ``kernels``: where the echo kernels
-    run (a :class:`shipsim.radar.kernel_worker.KernelWorker`, as ``shipsim run`` passes; None: in this process;
-    the results are the same)."""
+    then None, except ``echo`` with ``processing.range_bins: incoherent``)."""
     t_start = time.perf_counter()
     if isinstance(cfg, dict):
         from ..config import validate
@@ -126,7 +124,7 @@ def run(cfg, progress=None, keep_raw=None, plan=None, sink=None, kernels=None):
                     _build.BLOCK_PULSES)
     state = {}
     per_case = []
-    for item in simulate(p, model, backend, raw_iq=want_raw, timings=timings, kernels=kernels):
+    for item in simulate(p, model, backend, raw_iq=want_raw, timings=timings):
         if isinstance(item, CaseMotion):
             state = {"series": item.series, "echo": np.zeros((P, nb), complex) if need_echo else None,
                      "doppler": np.zeros((P, N)) if keep else None, "stats": DopplerStats(),

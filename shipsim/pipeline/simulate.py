@@ -54,13 +54,12 @@ def reference_track(p):
     return ref_len, f_bulk
 
 
-def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=None, kernels=None):
+def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=None):
     """Generator of :class:`CaseMotion` and :class:`EchoBlock` for the plan ``p`` (see the module docstring).
 
     ``timings``: optional dict accumulating 'motion', 'paths', 'echo' [s]; ``progress``: optional callable
-    ``progress(pulses_done_increment)``, called within blocks for slow backends; ``kernels``: where the echo
-    kernels run (:func:`shipsim.radar.echo.synthesize_compressed`; None: in this process)."""
-    from ..radar.echo import compressed_noise, compressed_noise_fast, raw_then_compress, submit_compressed
+    ``progress(pulses_done_increment)``, called once per block."""
+    from ..radar.echo import compressed_noise, compressed_noise_fast, raw_then_compress, synthesize_compressed
     from ..radar.processing import motion_compensate
     from ..ship.kinematics import scatterer_states
 
@@ -84,7 +83,7 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
         timings.setdefault("clutter", 0.0)
 
     def start(ci, series, s):
-        """Poses, paths and culling of the block at pulse ``s``; its echo synthesis submitted."""
+        """Poses, paths, culling and echo synthesis of the block at pulse ``s``."""
         sl = slice(s, min(npulses, s + step))
         tau0 = win.block_tau0(s // step, radar.fs)  # the gate of this block
         c0 = time.perf_counter()
@@ -110,12 +109,9 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
         timings["paths"] += c1 - c0
         amp = paths.gain * radar.amplitude_factor
         if raw_iq:
-            done = raw_then_compress(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb,
-                                     kernels=kernels)
-            echo = (lambda: done)
+            echo = raw_then_compress(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb)
         else:
-            echo = submit_compressed(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb,
-                                     kernels=kernels)
+            echo = synthesize_compressed(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb)
         timings["echo"] += time.perf_counter() - c1
         return ci, s, sl, echo, dop, dropped
 
@@ -125,15 +121,13 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
         b = sl.stop - sl.start
         raw = None
         if raw_iq:
-            echo, raw = echo()
+            echo, raw = echo
         if noise_on:
             if raw_iq:  # raw IQ asked for: noise in the raw domain, filtered with the echoes
                 noise_c, noise_raw = compressed_noise(rng, b, nb, radar.pulse, radar.noise_power)
                 raw += noise_raw
             else:
                 noise_c = compressed_noise_fast(rng, b, nb, radar.pulse, radar.noise_power)
-        if not raw_iq:
-            echo = echo()
         if noise_on:
             echo += noise_c
         if clutter is not None:  # the sea's echo, from the run's clutter stream, block by block
@@ -164,25 +158,5 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
         if clutter is not None:
             clutter.reset()  # one sea: every case sees the same clutter
         yield CaseMotion(ci, series)
-        # one block ahead: block k's echoes are synthesised (in the kernel worker, when the run has one) while
-        # block k + 1's poses and paths are computed here; noise and clutter are drawn in block order as before.
-        # Not for a backend that reports progress within its blocks (a ray tracer: its blocks take far longer than
-        # their echoes, and its progress would run ahead of the blocks done)
-        ahead = not hasattr(backend, "on_progress")
-        pending = None
         for s in range(0, npulses, step):
-            try:
-                nxt = start(ci, series, s)
-            except BaseException:
-                if pending is not None:  # the earlier block's own error, if it has one, is the one to report
-                    finish(*pending)
-                raise
-            if pending is not None:
-                yield finish(*pending)
-            pending = nxt
-            if not ahead:
-                yield finish(*pending)
-                pending = None
-        if pending is not None:
-            yield finish(*pending)
-
+            yield finish(*start(ci, series, s))

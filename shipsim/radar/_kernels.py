@@ -4,7 +4,7 @@ not import numba).
 The kernels are module-level functions on purpose. numba's on-disk cache (``cache=True``) keys each entry on the
 function's bytecode *and* on the pickled values of its closure cells; a kernel defined inside a function closes
 over the inlined helper's dispatcher, whose pickle carries a per-process random UUID, so every new process missed
-the cache, recompiled (about 2 s) and appended one more ``.nbc`` file. Module-level kernels reach the helper as a
+the cache, recompiled (about 2 s) and appended one more ``.nbc`` file. Module-level kernels reach the inlined helper as a
 global, which is not part of the key, so a second process loads them from the cache.
 
 Units and shapes are documented on the callers, :func:`shipsim.radar.echo.synthesize_compressed` and

@@ -9,9 +9,8 @@ pulse). Range bin m of the receive window is the delay tau_0 + m / f_s.
 * :func:`synthesize_raw` builds the raw fast-time samples (the pulse delayed per path) and
   :meth:`LFMPulse.compress` filters them by FFT.
 
-Both are compiled with numba (imported when first used) and loop over pulses and paths without Python overhead;
-``shipsim run`` runs them in a helper process that loads numba while the run starts
-(:mod:`shipsim.radar.kernel_worker`).
+Both are compiled with numba (imported when first used, kernels loaded from numba's on-disk cache) and loop
+over pulses and paths without Python overhead.
 """
 
 from __future__ import annotations
@@ -30,22 +29,13 @@ def _kernels():
     return k.compressed, k.raw
 
 
-def synthesize_compressed(length, amp, wavelength, fs, tau0, pulse, nbins, out=None, kernels=None):
+def synthesize_compressed(length, amp, wavelength, fs, tau0, pulse, nbins, out=None):
     """Range-compressed echoes [num_pulses, nbins] complex.
 
     ``length`` two-way path lengths [m] float64 [num_pulses, num_paths]; ``amp`` complex voltage amplitudes
     [sqrt(W)] (no propagation phase) same shape; ``wavelength`` [m]; ``fs`` [Hz]; ``tau0`` delay of bin 0 [s];
-    ``pulse``: :class:`shipsim.radar.waveform.LFMPulse`; ``out``: None, or an array the echoes are added to;
-    ``kernels``: where the compiled kernel runs (e.g. a :class:`shipsim.radar.kernel_worker.KernelWorker`; None:
-    numba in this process, the same result).
+    ``pulse``: :class:`shipsim.radar.waveform.LFMPulse`; ``out``: None, or an array the echoes are added to.
     """
-    return submit_compressed(length, amp, wavelength, fs, tau0, pulse, nbins, out, kernels)()
-
-
-def submit_compressed(length, amp, wavelength, fs, tau0, pulse, nbins, out=None, kernels=None):
-    """:func:`synthesize_compressed` started: returns a callable that gives its echoes. With ``kernels`` that can
-    ``submit`` (a :class:`shipsim.radar.kernel_worker.KernelWorker`) the kernel runs in the worker meanwhile;
-    otherwise it has run already."""
     from ..constants import C0
 
     table2, m, os_ = _table2(pulse)
@@ -53,11 +43,8 @@ def submit_compressed(length, amp, wavelength, fs, tau0, pulse, nbins, out=None,
     amp = np.ascontiguousarray(amp, dtype=np.complex128)
     if out is None:
         out = np.zeros((length.shape[0], int(nbins)), dtype=np.complex128)
-    args = (length, amp, 1.0 / wavelength, fs / C0, tau0 * fs, table2, float(m), int(os_), int(nbins), out)
-    if hasattr(kernels, "submit"):
-        return kernels.submit("compressed", args)
-    res = (kernels.compressed if kernels is not None else _kernels()[0])(*args)
-    return lambda: res
+    return _kernels()[0](length, amp, 1.0 / wavelength, fs / C0, tau0 * fs, table2, float(m), int(os_), int(nbins),
+                         out)
 
 
 def _pulse_key(pulse):
@@ -86,28 +73,25 @@ def _table2(pulse):
     return res
 
 
-def synthesize_raw(length, amp, wavelength, fs, tau0, pulse, nraw, kernels=None):
-    """Raw baseband fast-time samples [num_pulses, nraw] complex; sample k is at delay tau0 + k / fs.
-    ``kernels`` as in :func:`synthesize_compressed`."""
+def synthesize_raw(length, amp, wavelength, fs, tau0, pulse, nraw):
+    """Raw baseband fast-time samples [num_pulses, nraw] complex; sample k is at delay tau0 + k / fs."""
     from ..constants import C0
 
     length = np.ascontiguousarray(length, dtype=np.float64)
     amp = np.ascontiguousarray(amp, dtype=np.complex128)
     out = np.zeros((length.shape[0], int(nraw)), dtype=np.complex128)
-    raw = kernels.raw if kernels is not None else _kernels()[1]
+    raw = _kernels()[1]
     half_n = (pulse.num_samples - 1) // 2
     return raw(length, amp, 1.0 / wavelength, fs / C0, tau0 * fs, float(half_n), float(pulse.edge_fraction),
                pulse.chirp_rate / fs**2, int(nraw), out)
 
 
-def raw_then_compress(length, amp, wavelength, fs, tau0, pulse, nbins, noise=None, kernels=None):
+def raw_then_compress(length, amp, wavelength, fs, tau0, pulse, nbins, noise=None):
     """Raw-IQ route: raw samples over the window extended by half a pulse each side, matched filter by FFT,
     cropped to the ``nbins`` range bins. Returns (compressed [P, nbins], raw [P, nbins + N_p - 1]).
-    ``noise``: optional raw-domain noise of the raw shape, added before compression; ``kernels`` as in
-    :func:`synthesize_compressed`."""
+    ``noise``: optional raw-domain noise of the raw shape, added before compression."""
     half_n = (pulse.num_samples - 1) // 2
-    raw = synthesize_raw(length, amp, wavelength, fs, tau0 - half_n / fs, pulse, nbins + 2 * half_n,
-                         kernels=kernels)
+    raw = synthesize_raw(length, amp, wavelength, fs, tau0 - half_n / fs, pulse, nbins + 2 * half_n)
     if noise is not None:
         raw += noise
     comp = pulse.compress(raw, axis=-1)[:, half_n:half_n + nbins]
