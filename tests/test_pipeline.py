@@ -254,14 +254,16 @@ def test_end_to_end_through_the_orchestrator(name):
 
 
 # -- adding a backend (docs/architecture.md) -----------------------------------------------------------------
-class HalfGainBackend:
+class HalfGainBackend(Backend):
     """Free space at half the amplitude (-6 dB): the docs/architecture.md example."""
 
     name = "half_gain"
+    description = "free space at half the amplitude (-6 dB)"
 
     def __init__(self, context):
         from shipsim.backends.free_space import FreeSpaceBackend
 
+        super().__init__(context)
         self.inner = FreeSpaceBackend(context)
 
     def paths(self, block):
@@ -284,28 +286,91 @@ def test_adding_a_backend_is_one_class_and_one_registration():
         quick_config(SMALL, backend="half_gain")
 
 
-class _ReportingBackend:
+def test_registration_validates_the_backend_class():
+    """A class that is not a Backend, whose name disagrees, without paths(), with a non-pydantic options model or
+    a bad requires is refused at registration, naming what is wrong."""
+
+    class NoPaths(Backend):
+        name = "no_paths"
+
+    class WrongName(HalfGainBackend):
+        name = "other"
+
+    class BadOptions(HalfGainBackend):
+        name = "bad_options"
+        options_model = dict
+
+    class BadRequires(HalfGainBackend):
+        name = "bad_requires"
+        requires = "numpy"
+
+    class Plain:
+        name = "plain"
+
+        def paths(self, block):
+            return None
+
+    for name, cls, msg in (("plain", Plain, "must be a subclass of shipsim.backends.base.Backend"),
+                           ("no_paths", NoPaths, "does not define paths"),
+                           ("half_gain", WrongName, "has name 'other'"),
+                           ("bad_options", BadOptions, "options_model must be a pydantic model"),
+                           ("bad_requires", BadRequires, "requires must be a tuple"),
+                           ("Bad-Name", HalfGainBackend, "a backend name is lower case")):
+        with pytest.raises(ValueError, match=msg):
+            registry.register(name, cls)
+        assert name not in registry.names(plugins=False)
+    with pytest.raises(ValueError, match="already registered"):
+        registry.register("free_space", HalfGainBackend)
+
+
+def test_every_builtin_backend_declares_its_hooks():
+    """Each built-in is a validated Backend with a one-line description, its options model (a scenario section
+    of its name, or none) and the modules it requires; shipsim's own hooks have no-op defaults."""
+    from shipsim import config
+
+    for name in ("free_space", "image_method", "sionna", "po"):
+        cls = registry.get(name)
+        assert issubclass(cls, Backend) and cls.name == name and cls.description
+        if cls.options_model is not None:
+            assert config.Scenario.model_fields[name].annotation is cls.options_model
+    assert registry.get("free_space").check(None) is None
+    assert registry.get("sionna").progress_within_blocks and not registry.get("free_space").progress_within_blocks
+    rows = {r["name"]: r for r in registry.describe()}
+    assert rows["free_space"]["available"] and rows["free_space"]["origin"] == "built-in"
+
+
+class _ReportingBackend(Backend):
     """Free space that reports progress within each block, as the ray tracer does."""
+
+    name = "reporting"
+    progress_within_blocks = True
 
     def __init__(self, context):
         from shipsim.backends.free_space import FreeSpaceBackend
 
-        self.inner, self.on_progress = FreeSpaceBackend(context), None
+        super().__init__(context)
+        self.inner, self.report = FreeSpaceBackend(context), None
+
+    def set_progress(self, callback):
+        self.report = callback
 
     def paths(self, block):
         n = len(block.t)
         for k in (n // 2, n):
-            if self.on_progress is not None:
-                self.on_progress(k)
+            if self.report is not None:
+                self.report(k)
         return self.inner.paths(block)
 
 
-class _FailingBackend:
+class _FailingBackend(Backend):
     """Free space whose first block has a non-finite gain and whose second block raises."""
+
+    name = "failing"
 
     def __init__(self, context):
         from shipsim.backends.free_space import FreeSpaceBackend
 
+        super().__init__(context)
         self.inner, self.calls = FreeSpaceBackend(context), 0
 
     def paths(self, block):
@@ -321,7 +386,7 @@ LONGER = dict(SMALL, duration_s=6.0)  # 3 blocks of 1000 pulses
 
 
 def test_progress_within_blocks_never_goes_back():
-    """A backend that reports within its blocks is not run one block ahead: the pulses done only grow."""
+    """A backend that reports within its blocks: the pulses done only grow."""
     registry.register("reporting", _ReportingBackend)
     try:
         seen = []
@@ -332,7 +397,7 @@ def test_progress_within_blocks_never_goes_back():
 
 
 def test_a_block_s_own_error_is_reported_before_the_next_block_s():
-    """One block ahead, block k's error (a non-finite echo) still comes before an error of block k + 1."""
+    """Block k's error (a non-finite echo) comes before an error of block k + 1."""
     registry.register("failing", _FailingBackend)
     try:
         with pytest.raises(ConfigError, match="is not finite at pulse 0"):

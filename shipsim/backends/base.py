@@ -9,15 +9,17 @@ of its propagation model only; :func:`apply_rules` then applies, identically for
 * the calm-sea mask: a point below the sea surface (earth z < 0) returns nothing (gain 0, Doppler NaN);
 * with ``sea.roughness`` (not 'none'), the rough-sea factor of each sea bounce (:mod:`shipsim.clutter.roughness`).
 
-Window culling (paths that cannot reach the receive window) is done by the simulate stage. Adding a backend is one
-module with a class that follows :class:`Backend` plus one line in :mod:`shipsim.backends.registry`
-(docs/architecture.md has a worked example).
+Window culling (paths that cannot reach the receive window) is done by the simulate stage. A backend is a subclass
+of :class:`Backend`: every hook is declared there with a no-op default, so a backend overrides only what it has.
+It is named in :mod:`shipsim.backends.registry` (built-ins), by :func:`shipsim.backends.registry.register`, or by
+an installed package's ``shipsim.backends`` entry point (docs/architecture.md has a worked example).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional, Protocol, runtime_checkable
+from types import MappingProxyType
+from typing import Any, ClassVar, Mapping, Optional
 
 import numpy as np
 
@@ -88,17 +90,64 @@ class PoseBlock:
         return self.positions.shape[0]
 
 
-@runtime_checkable
-class Backend(Protocol):
-    """A propagation backend: built once (``Backend(context)``), then :meth:`paths` per block of poses."""
+class Backend:
+    """A propagation backend: built once per run (``Backend(context)``, a :class:`BackendContext`), then
+    :meth:`paths` per block of poses. Subclasses set the class attributes and override :meth:`paths`; every other
+    hook has a no-op default.
 
-    #: registry name
-    name: str
+    Class attributes (checked by :func:`shipsim.backends.registry.register`):
+
+    * ``name`` -- the name a scenario gives as ``backend:`` (lower case, digits, ``_``);
+    * ``description`` -- one line for ``shipsim backends``;
+    * ``options_model`` -- the pydantic model of its options (a scenario section of its name for the built-ins,
+      ``backend_options:`` for a plug-in), or None when it takes none; the builder validates the options and
+      passes the typed instance as ``context.options``;
+    * ``requires`` -- modules it imports (``("sionna.rt",)``): :meth:`available` says whether they are here;
+    * ``progress_within_blocks`` -- True when a block takes long enough that the backend reports progress inside
+      it through the callback of :meth:`set_progress`.
+    """
+
+    name: ClassVar[str] = ""
+    description: ClassVar[str] = ""
+    options_model: ClassVar[Optional[type]] = None
+    requires: ClassVar[tuple] = ()
+    progress_within_blocks: ClassVar[bool] = False
+    #: run statistics (counts [-], times [s]) a backend may keep as an instance dict; reported in the run's info
+    stats: Mapping = MappingProxyType({})
+
+    def __init__(self, context: BackendContext):
+        self.context = context
+
+    @classmethod
+    def check(cls, context: BackendContext) -> None:
+        """Plan-time checks (``shipsim validate``, before the first pulse): raise
+        :class:`shipsim.errors.ConfigError` to refuse; a warning becomes one of the run's notices. No-op."""
+        return None
+
+    @classmethod
+    def available(cls):
+        """(True, '') when every module of ``requires`` can be imported here, else (False, why) -- found without
+        importing them."""
+        import importlib.util
+
+        for mod in cls.requires:
+            try:
+                found = importlib.util.find_spec(mod) is not None
+            except (ImportError, ValueError):
+                found = False
+            if not found:
+                return False, f"needs the module {mod!r}"
+        return True, ""
 
     def paths(self, block: PoseBlock):
         """Paths of the block: :class:`shipsim.paths.PathTable` [num_pulses, num_paths], gains without the
         aspect lobe and the below-sea mask (applied by :func:`apply_rules`)."""
-        ...
+        raise NotImplementedError(f"backend {self.name!r} does not define paths()")
+
+    def set_progress(self, callback) -> None:
+        """``callback(pulses)``: report pulses done within a block (only a backend with
+        ``progress_within_blocks``). No-op."""
+        return None
 
 
 def angular_velocity_of(block):

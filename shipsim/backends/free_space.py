@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from ..paths import PathTable
+from .base import Backend
 
 
 def free_space_paths(t, positions, velocities, rcs, radar_position, wavelength):
@@ -43,12 +44,14 @@ def far_field_range(positions, reference, radar_position):
     return r0[:, None] + np.einsum("pni,pi->pn", positions - reference[:, None, :], u)
 
 
-class FreeSpaceBackend:
+class FreeSpaceBackend(Backend):
     """Direct paths only (:func:`free_space_paths`)."""
 
     name = "free_space"
+    description = "direct radar-point-radar paths of the point scatterers (the paper's model)"
 
     def __init__(self, context):
+        super().__init__(context)
         self.radar = context.radar
         self.rcs = context.scatterers.rcs
 

@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from ..paths import PathTable
+from .base import Backend
 
 
 def sea_permittivity(frequency, permittivity=None, conductivity_s_m=None, temperature_c=20.0, salinity_psu=35.0):
@@ -67,13 +68,15 @@ def image_method_paths(t, positions, velocities, rcs, radar_position, wavelength
     return PathTable(np.asarray(t), L, G.astype(complex), D, np.tile(np.arange(n), 4), np.repeat(np.arange(4), n))
 
 
-class ImageMethodBackend:
+class ImageMethodBackend(Backend):
     """Four paths per point over the calm sea (:func:`image_method_paths`); only the direct paths when the sea
     does not reflect (nothing is computed for paths the scene cannot have)."""
 
     name = "image_method"
+    description = "analytic flat-sea multipath of the point scatterers: 4 paths per point, Fresnel sea water"
 
     def __init__(self, context):
+        super().__init__(context)
         self.radar = context.radar
         self.rcs = context.scatterers.rcs
         self.sea = context.sea

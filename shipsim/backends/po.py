@@ -47,8 +47,10 @@ import warnings
 import numba as nb
 import numpy as np
 
+from ..config import Po as PoOptions
 from ..em.po import tri_integral
 from ..paths import PathTable
+from .base import Backend
 
 KIND_LEGS = ((0, 0), (1, 0), (0, 1), (1, 1))  # kind -> (incident source, scattered source): 0 radar, 1 image
 
@@ -178,11 +180,14 @@ def _po_kernel(ref, R, vref, w, cB, nB, off, area, src, col_f, col_k, cast_id, v
     return L, G, D
 
 
-class PoBackend:
+class PoBackend(Backend):
     """Physical optics of the hull mesh (module docstring). Options: :class:`shipsim.config.Po`
     (``context.options``; defaults when None). ``stats``: casts, rays, seconds in casting and in the kernel."""
 
     name = "po"
+    description = "the hull mesh by physical optics, self-shadowing by Mitsuba ray casts, hull-sea paths"
+    options_model = PoOptions
+    requires = ("mitsuba", "drjit")
 
     @classmethod
     def check(cls, context):
@@ -193,12 +198,12 @@ class PoBackend:
             warnings.warn(n, stacklevel=2)
 
     def __init__(self, context, recast_deg=None):
-        from ..config import Po
         from ..em.po import default_max_edge, facets, subdivide
 
-        o = context.options if context.options is not None else Po()
-        if not hasattr(o, "recast_deg"):  # another backend's options (tests pass cfg.sionna): defaults
-            o = Po()
+        super().__init__(context)
+        o = context.options if context.options is not None else PoOptions()
+        if not isinstance(o, PoOptions):
+            raise TypeError(f"context.options: the po backend takes shipsim.config.Po options, got {type(o).__name__}")
         self.options = o
         self.radar = context.radar
         self.sea = context.sea

@@ -431,12 +431,10 @@ def plan(cfg, streamed=False):
     from ..backends import registry
 
     cls = _as_config_error("backend", registry.get, cfg.backend)
-    check = getattr(cls, "check", None)
-    if check is not None:
-        with warnings.catch_warnings(record=True) as caught:  # a backend's warnings are the run's notices
-            warnings.simplefilter("always")
-            check(ctx)
-        notices += [str(w.message) for w in caught]
+    with warnings.catch_warnings(record=True) as caught:  # a backend's warnings are the run's notices
+        warnings.simplefilter("always")
+        cls.check(ctx)
+    notices += [str(w.message) for w in caught]
     return Plan(cfg, radar, spectrum, part, rao, scat, track, t, window, cases, sea, rngs, ctx, est, notices,
                 clutter)
 

@@ -113,8 +113,8 @@ def run(cfg, progress=None, keep_raw=None, plan=None, sink=None):
     def inner(k):
         say(done[0] + k, total, "")
 
-    if hasattr(backend, "on_progress"):
-        backend.on_progress = inner
+    if backend.progress_within_blocks:
+        backend.set_progress(inner)
     from ..radar.processing import DopplerStats, slow_time_signal
 
     keep = sink is None  # in memory, or streamed to the sink block by block
@@ -165,7 +165,7 @@ def run(cfg, progress=None, keep_raw=None, plan=None, sink=None):
         cases.append(CaseResult(name, list(dofs), s.displacement, s.velocity, st["echo"], st["doppler"],
                                 st["spectrogram"], st["rd"], st["raw"], st["metrics"],
                                 getattr(s, "rows_synthesized", 0)))
-    if hasattr(backend, "stats"):
+    if backend.stats:
         info["traced"] = int(backend.stats.get("solves", 0))
         info["backend_stats"] = dict(backend.stats)
     res = RunResult(cfg, p.t, p.window.ranges, p.scatterers, p.radar, cases, info, model, p.spectrum, p.rao)

@@ -38,6 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..backends.base import Backend
+from ..config import Sionna as SionnaOptions
 from ..constants import C0
 from ..errors import ConfigError, ShipsimError
 from ..paths import PathTable
@@ -90,7 +92,7 @@ def euler_from_matrix(R):
     return roll, pitch, yaw
 
 
-class SionnaBackend:
+class SionnaBackend(Backend):
     """Sionna RT backend: :meth:`paths` gives 4 columns per scatterer (kind-major: column = kind * N + scatterer;
     kinds as :data:`shipsim.paths.PATH_KINDS`), then one column (kind :data:`SCENE_KIND`) per path with a bounce
     on a scene shape other than the sea that a trace of the block found (module docstring).
@@ -106,14 +108,21 @@ class SionnaBackend:
     """
 
     name = "sionna"
+    description = "Sionna RT ray tracing of a Mitsuba scene (the ship, the sea and any further shapes), re-posed every pulse"
+    options_model = SionnaOptions
+    requires = ("sionna.rt", "mitsuba", "drjit")
+    progress_within_blocks = True
     #: optional callable(pulses traced so far in the block): progress within a block (traces are slow)
     on_progress = None
 
+    def set_progress(self, callback):
+        self.on_progress = callback
+
     def __init__(self, context, spec_count_size=2**14, exclusion_pad=0.25, retrace=None):
         from ..backends.retrace import RetracePolicy
-        from ..config import Sionna
 
-        sc = context.options if context.options is not None else Sionna()
+        super().__init__(context)
+        sc = context.options if context.options is not None else SionnaOptions()
         radar, scatterers, sea = context.radar, context.scatterers, context.sea
         polarization = sea.polarization
         length_mode = sc.length_mode
