@@ -4,6 +4,8 @@
 G = 9.80665
 #: Speed of light in vacuum [m/s]
 C0 = 299_792_458.0
+#: Vacuum permittivity [F/m] (CODATA 2018)
+EPS0 = 8.8541878128e-12
 #: Boltzmann constant [J/K]
 K_BOLTZMANN = 1.380649e-23
 #: Sea-water density [kg/m^3]

@@ -80,3 +80,33 @@ def test_path_doppler_is_length_rate():
     a = image_method_paths(np.zeros(1), pos, v, np.ones(1), RADAR, LAM, EPS)
     b = image_method_paths(np.zeros(1), pos + v * dt, v, np.ones(1), RADAR, LAM, EPS)
     np.testing.assert_allclose(a.doppler[0], -(b.length[0] - a.length[0]) / dt / LAM, rtol=1e-5)
+
+
+def test_sea_surface_image_and_specular_point():
+    from shipsim.backends.base import SeaSurface
+
+    np.testing.assert_array_equal(SeaSurface.image(RADAR), [0.0, 0.0, -20.0])
+    pos = np.array([[[5000.0, 30.0, 6.0], [3000.0, -8.0, 0.5]], [[4000.0, 0.0, 12.0], [10.0, 2.0, 20.0]]])
+    s = SeaSurface.specular_point(RADAR, pos)
+    assert s.shape == pos.shape
+    np.testing.assert_allclose(s[..., 2], 0.0, atol=1e-12)
+    # the specular point lies on the straight line from the point to the radar's image, and the two legs make
+    # equal grazing angles: the path radar -> S -> point is as long as point -> image
+    img = SeaSurface.image(RADAR)
+    np.testing.assert_allclose(np.linalg.norm(RADAR - s, axis=-1) + np.linalg.norm(pos - s, axis=-1),
+                               np.linalg.norm(pos - img, axis=-1), rtol=1e-14)
+    h1 = RADAR[2] / np.linalg.norm(RADAR - s, axis=-1)
+    h2 = pos[..., 2] / np.linalg.norm(pos - s, axis=-1)
+    np.testing.assert_allclose(h1, h2, rtol=1e-12)
+    # a point on or below the water is its own specular point
+    np.testing.assert_array_equal(SeaSurface.specular_point(RADAR, [100.0, 0.0, -1.0]), [100.0, 0.0, -1.0])
+
+
+def test_sea_permittivity_explicit_and_p527():
+    from shipsim.constants import EPS0
+    from shipsim.sea.water import sea_permittivity
+
+    f = 3e9
+    assert sea_permittivity(f, 70.0, 5.0) == complex(70.0, -5.0 / (2 * math.pi * f * EPS0))
+    assert sea_permittivity(f, 70.0) == complex(70.0, 0.0)
+    assert sea_permittivity(f, temperature_c=10.0, salinity_psu=30.0) == complex(seawater_permittivity(f, 10.0, 30.0))

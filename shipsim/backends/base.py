@@ -52,6 +52,18 @@ class SeaSurface:
         """Mirror image of ``point`` [..., 3] [m] in the sea plane z = 0."""
         return np.asarray(point, float) * np.array([1.0, 1.0, -1.0])
 
+    @staticmethod
+    def specular_point(a, b):
+        """The specular point [..., 3] [m] on the sea plane z = 0 of the flat-sea path between ``a`` [..., 3] [m]
+        (e.g. the radar) and ``b`` [..., 3] [m] (e.g. a scatterer), both above the sea: where the line from
+        ``b`` to the image of ``a`` crosses z = 0, b + (a' - b) z_b / (z_b + z_a). The fraction is clipped to
+        [0, 1] (``b`` on or below the water: ``b`` itself)."""
+        a = np.asarray(a, float)
+        b = np.asarray(b, float)
+        z = b[..., 2]
+        f = np.clip(z / np.maximum(z + a[..., 2], 1e-9), 0.0, 1.0)
+        return b + (SeaSurface.image(a) - b) * f[..., None]
+
 
 @dataclass(frozen=True)
 class BackendContext:

@@ -25,19 +25,8 @@ import math
 import numpy as np
 
 from ..paths import PathTable
-from .base import Backend
-
-
-def sea_permittivity(frequency, permittivity=None, conductivity_s_m=None, temperature_c=20.0, salinity_psu=35.0):
-    """Complex relative permittivity of the sea at ``frequency`` [Hz]: explicit ``permittivity`` (real part) and
-    ``conductivity_s_m`` [S/m], or ITU-R P.527 sea water from ``temperature_c`` [degC] and ``salinity_psu``."""
-    from ..sea.water import seawater_permittivity
-
-    if permittivity is not None:
-        eps0 = 8.8541878128e-12
-        sig = conductivity_s_m or 0.0
-        return complex(permittivity, -sig / (2 * math.pi * frequency * eps0))
-    return complex(seawater_permittivity(frequency, temperature_c, salinity_psu))
+from ..sea.water import sea_permittivity  # noqa: F401  (its old home: shipsim/studies/multipath.py imports it here)
+from .base import Backend, SeaSurface
 
 
 def image_method_paths(t, positions, velocities, rcs, radar_position, wavelength, eps, polarization="V",
@@ -46,7 +35,7 @@ def image_method_paths(t, positions, velocities, rcs, radar_position, wavelength
     from ..sea.water import fresnel_reflection
 
     rp = np.asarray(radar_position, dtype=float)
-    img = rp * np.array([1.0, 1.0, -1.0])
+    img = SeaSurface.image(rp)
     d1v = positions - rp[None, None, :]
     d2v = positions - img[None, None, :]
     d1 = np.sqrt(np.einsum("pni,pni->pn", d1v, d1v))

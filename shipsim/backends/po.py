@@ -223,7 +223,7 @@ class PoBackend(Backend):
         self.horizontal = str(self.sea.polarization).upper() == "H"
         self.fresnel_hull = o.material == "fresnel"
         if self.fresnel_hull:
-            from .image_method import sea_permittivity
+            from ..sea.water import sea_permittivity
 
             self.eps_hull = complex(sea_permittivity(self.radar.carrier, o.permittivity, o.conductivity_s_m))
         else:

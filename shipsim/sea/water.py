@@ -5,6 +5,7 @@
 * :func:`seawater_conductivity`  -- ionic (static) conductivity sigma(T, S) [S/m] (Stogryn et al. / Meissner-Wentz)
 * :func:`effective_conductivity` -- sigma_eff = eps'' omega eps0 [S/m], the (eps', sigma) pair of a ray tracer
 * :func:`fresnel_reflection`     -- reflection coefficient of a flat air/medium interface, V or H polarisation
+* :func:`sea_permittivity`       -- the sea of a run at one frequency: explicit (eps', sigma) or ITU-R P.527 water
 
 Phasors use exp(+j omega t) (docs/conventions.md), so a lossy medium has Im(eps) < 0:
 
@@ -35,10 +36,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..constants import EPS0
 from ..errors import short_repr
-
-#: Vacuum permittivity [F/m] (CODATA 2018)
-EPS0 = 8.8541878128e-12
 
 WATER_MODELS = ("itu-r-p527-6", "meissner-wentz-2004")
 
@@ -176,6 +175,16 @@ def effective_conductivity(frequency_hz, temperature_c=20.0, salinity_psu=35.0, 
     eps = np.asarray(seawater_permittivity(frequency_hz, temperature_c, salinity_psu, model))
     f = np.asarray(frequency_hz, dtype=float)
     return (-eps.imag * 2.0 * np.pi * f * EPS0)[()]
+
+
+def sea_permittivity(frequency, permittivity=None, conductivity_s_m=None, temperature_c=20.0, salinity_psu=35.0):
+    """Complex relative permittivity of the sea at ``frequency`` [Hz]: explicit ``permittivity`` (real part) and
+    ``conductivity_s_m`` [S/m], or ITU-R P.527 sea water (:func:`seawater_permittivity`) from ``temperature_c``
+    [degC] and ``salinity_psu`` [psu]. Returns a complex scalar."""
+    if permittivity is not None:
+        sig = conductivity_s_m or 0.0
+        return complex(permittivity, -sig / (2 * math.pi * frequency * EPS0))
+    return complex(seawater_permittivity(frequency, temperature_c, salinity_psu))
 
 
 def fresnel_reflection(eps, grazing_rad, polarization):
