@@ -24,6 +24,7 @@ except ImportError:  # pragma: no cover - depends on the environment
 
 from shipsim.constants import G, RHO_SEAWATER
 from shipsim.motion import bem
+from shipsim.motion.bem import solve as bem_solve  # the grid defaults and compute_raos are looked up there
 from shipsim.motion.rao import LCU_1610, ClosedFormRAO, ShipParticulars, TableRAO, load_rao_table
 from shipsim.ship.hull import box, landing_craft_hull
 
@@ -231,7 +232,7 @@ def test_viscous_roll_damping_sets_the_resonance_height(lcu):
     bm, hy = info["bem"], info["hydro"]
     bv, wn = bem.viscous_roll_damping(bm, hy, LCU_1610.roll_damping)
     assert bv == pytest.approx(info["viscous_roll_damping_N_m_s"]) and bv > 0
-    a, b = bem._coeffs_at(bm, np.array([wn]))
+    a, b = bem_solve._coeffs_at(bm, np.array([wn]))
     zeta = (b[0, 3, 3] + bv) / (2 * math.sqrt(hy.stiffness[3, 3] * (hy.mass_matrix[3, 3] + a[0, 3, 3])))
     assert zeta == pytest.approx(LCU_1610.roll_damping, rel=1e-9)
     peaks = []
@@ -359,7 +360,7 @@ def test_bem_table_cache(tmp_path, monkeypatch):
 
     def boom(*a, **k):
         raise AssertionError("solved again despite a cached table")
-    monkeypatch.setattr(bem, "compute_raos", boom)
+    monkeypatch.setattr(bem_solve, "compute_raos", boom)
     t2 = bem.bem_table(landing_craft_hull(), LCU_1610, **kw)
     np.testing.assert_allclose(t2.values["heave"], t1.values["heave"])
     with pytest.raises(AssertionError, match="solved again"):  # another input -> another key
@@ -426,8 +427,8 @@ def test_bem_run_of_a_user_hull_solves_once_then_hits_the_cache(tmp_path, monkey
 
     monkeypatch.setenv("SHIPSIM_CACHE_DIR", str(tmp_path / "cache"))
     # a coarse grid keeps the solve to seconds (the packaged table's grid is tested elsewhere)
-    monkeypatch.setattr(bem, "DEFAULT_OMEGA", np.array([0.2, 0.5, 0.8, 1.1, 1.4, 1.8, 2.4]))
-    monkeypatch.setattr(bem, "DEFAULT_HEADINGS_DEG", np.array([0.0, 45.0, 90.0, 135.0, 180.0]))
+    monkeypatch.setattr(bem_solve, "DEFAULT_OMEGA", np.array([0.2, 0.5, 0.8, 1.1, 1.4, 1.8, 2.4]))
+    monkeypatch.setattr(bem_solve, "DEFAULT_HEADINGS_DEG", np.array([0.0, 45.0, 90.0, 135.0, 180.0]))
     hull = tmp_path / "barge.ply"
     write_ply(hull, *box((-12.0, -4.0, -1.5), (12.0, 4.0, 2.0)))
     cfg = config.validate({"ship": {"hull_mesh": str(hull), "speed_kn": 0.0}, "duration_s": 0.5,

@@ -10,6 +10,7 @@ import pytest
 
 from shipsim import config
 from shipsim.motion import bem
+from shipsim.motion.bem import solve as bem_solve  # the grid defaults and compute_raos are looked up there
 from shipsim.pipeline import build
 from shipsim.ship.hull import box, combine
 from shipsim.ship.mesh import read_mesh, write_ply
@@ -26,8 +27,8 @@ if importlib.util.find_spec("capytaine") is None or importlib.util.find_spec("si
 def barge(tmp_path, monkeypatch):
     monkeypatch.setenv("SHIPSIM_CACHE_DIR", str(tmp_path / "cache"))
     # a coarse grid keeps the solve to seconds (the packaged table's grid is tested elsewhere)
-    monkeypatch.setattr(bem, "DEFAULT_OMEGA", np.array([0.2, 0.5, 0.8, 1.1, 1.4, 1.8, 2.4]))
-    monkeypatch.setattr(bem, "DEFAULT_HEADINGS_DEG", np.array([0.0, 45.0, 90.0, 135.0, 180.0]))
+    monkeypatch.setattr(bem_solve, "DEFAULT_OMEGA", np.array([0.2, 0.5, 0.8, 1.1, 1.4, 1.8, 2.4]))
+    monkeypatch.setattr(bem_solve, "DEFAULT_HEADINGS_DEG", np.array([0.0, 45.0, 90.0, 135.0, 180.0]))
     path = tmp_path / "barge.ply"
     v, f = combine([box((-12.0, -4.0, -1.5), (12.0, 4.0, 2.0)), box((-10.0, -3.0, 2.0), (-6.0, 3.0, 5.0))])
     write_ply(path, v, f)

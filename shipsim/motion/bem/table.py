@@ -1,0 +1,295 @@
+"""BEM RAO tables: the CSV writer, the provenance header, the cache, the packaged table of the default ship, and the
+command-line entries (``shipsim rao``, ``python -m shipsim.motion.bem``). numpy only; a solve goes through
+:func:`shipsim.motion.bem.solve.compute_raos` (looked up on that module at call time).
+"""
+
+from __future__ import annotations
+
+import datetime
+import functools
+import hashlib
+import json
+import math
+import os
+import tempfile
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from ...constants import G, RHO_SEAWATER
+from ...ship.meshops import mesh_sha256
+from ..rao import DOFS, LCU_1610, MAX_RAO_AMPLITUDE, load_rao_table
+from . import solve
+from .solve import DRIFT_DAMPING, DRIFT_PERIOD
+
+#: bump when the model or the table layout changes (part of the cache key)
+BEM_MODEL_VERSION = "1"
+#: packaged table of the default ship, and the speeds it holds [m/s] (0, 5.5 and 11 kn)
+DEFAULT_TABLE = Path(__file__).resolve().parents[2] / "data" / "rao" / "lcu1610_bem.csv"
+DEFAULT_SPEEDS = (0.0, 5.5 * 1852 / 3600, 11.0 * 1852 / 3600)
+
+
+def write_rao_table(path, omega, heading, values, *, speeds=None, header=None):
+    """Write an RAO table in shipsim's CSV format (``load_rao_table``), atomically.
+
+    ``omega`` [Nw] rad/s, ``heading`` [Nh] encounter angles [rad]; ``values``: dict DOF -> complex [Nh, Nw], or
+    with ``speeds`` [Ns] m/s a list of such dicts (one per speed; a ``speed_m_s`` column is written).
+    ``header``: dict written as ``# key: value`` provenance lines."""
+    path = Path(path)
+    omega = np.asarray(omega, float)
+    heading = np.asarray(heading, float)
+    per_speed = [values] if speeds is None else list(values)
+    lines = [f"# {k}: {v}" for k, v in (header or {}).items()]
+    cols = ["omega_rad_s", "heading_deg", "dof", "amplitude_si", "phase_deg"]
+    if speeds is not None:
+        cols = ["speed_m_s"] + cols
+    lines.append(",".join(cols))
+    for si, vals in enumerate(per_speed):
+        for dof in DOFS:
+            if dof not in vals:
+                continue
+            arr = np.asarray(vals[dof], complex)
+            amp = np.abs(arr)
+            if np.any(amp > MAX_RAO_AMPLITUDE):
+                raise ValueError(f"{dof}: RAO amplitude {amp.max():g} exceeds {MAX_RAO_AMPLITUDE:g} m/m or rad/m")
+            ph = np.degrees(np.angle(arr))
+            for ih, h in enumerate(heading):
+                hd = math.degrees(h) % 360.0
+                for iw, w in enumerate(omega):
+                    row = [f"{w:.6g}", f"{hd:.6g}", dof, f"{amp[ih, iw]:.9e}", f"{ph[ih, iw]:.7f}"]
+                    if speeds is not None:
+                        row = [f"{speeds[si]:.6g}"] + row
+                    lines.append(",".join(row))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write("\n".join(lines) + "\n")
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; a table is an ordinary data file
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def cache_dir():
+    """The BEM table cache folder: $SHIPSIM_CACHE_DIR, else ~/.cache/shipsim/bem (XDG_CACHE_HOME honoured)."""
+    env = os.environ.get("SHIPSIM_CACHE_DIR")
+    if env:
+        return Path(env).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "shipsim" / "bem"
+
+
+def _capytaine_version():
+    try:
+        from importlib.metadata import version
+
+        return version("capytaine")
+    except Exception:  # noqa: BLE001
+        return "not installed"
+
+
+def _provenance(mesh_hash, ship, omega, chi, speeds, info, damping_note):
+    hy = info["hydro"]
+    return {
+        "shipsim RAO table": "computed by BEM (shipsim.motion.bem, Capytaine); docs/models.md 'RAOs by BEM'",
+        "convention": "docs/conventions.md: chi = 0 head seas, exp(+j omega t), wave crest at the reference point "
+                      "(midships, centre line, waterline) at t = 0; roll > 0 starboard down, pitch > 0 bow down",
+        "mesh_sha256": mesh_hash,
+        "panels": f"{info['panels']} hull (+{info['lid_panels']} lid), max_panel_size {info['max_panel_size_m']:.4g} m,"
+                  f" symmetric half solved: {info['symmetric']}",
+        "capytaine": info["capytaine"],
+        "bem_model_version": BEM_MODEL_VERSION,
+        "rho_kg_m3": f"{hy.rho:g}", "g_m_s2": f"{hy.g:g}",
+        "ship": ship.name,
+        "volume_m3": f"{hy.volume:.6g}", "mass_kg": f"{hy.mass:.6g}",
+        "GM_T_m": f"{hy.gm_t:.6g}", "GM_L_m": f"{hy.gm_l:.6g}", "KG_m": f"{hy.kg:.6g}",
+        "radii_of_gyration_m": "k_xx %.4g, k_yy %.4g, k_zz %.4g (about G)" % hy.radii_of_gyration,
+        "roll_damping": damping_note,
+        "roll_natural_period_s": f"{2 * math.pi / info['roll_natural_frequency_rad_s']:.4g}",
+        "keeping": f"yaw period {ship.yaw_period:g} s damping {ship.yaw_damping:g}; surge/sway period "
+                   f"{DRIFT_PERIOD:g} s damping {DRIFT_DAMPING:g}",
+        "forward_speed": "zero-speed BEM coefficients, dynamics at the encounter frequency (no speed terms)",
+        "speeds_m_s": " ".join(f"{s:.6g}" for s in speeds),
+        "omega_rad_s": " ".join(f"{w:.6g}" for w in omega),
+        "heading_deg": " ".join(f"{math.degrees(c):.6g}" for c in chi),
+        "solve_time_s": f"{info['bem_solve_s']:.1f}",
+        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+    }
+
+
+def _cache_key(vertices, faces, ship, omega, hd, speeds, **kw):
+    payload = {"mesh": mesh_sha256(vertices, faces), "ship": asdict(ship), "omega": [float(w) for w in omega],
+               "headings_deg": [float(h) for h in hd], "speeds": list(speeds), "model": BEM_MODEL_VERSION,
+               "capytaine": _capytaine_version(),
+               **{k: (None if v is None else np.asarray(v, float).tolist()) if not isinstance(v, (bool, str))
+                  else v for k, v in kw.items()}}
+    return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()
+
+
+@functools.lru_cache(maxsize=1)
+def default_table():
+    """The packaged BEM table of the default ship (the LCU 1610 hull of :func:`shipsim.ship.hull.landing_craft_hull`
+    with the LCU_1610 particulars, speeds 0, 5.5 and 11 kn): no solve and no Capytaine. Loaded once per process
+    (a :class:`~shipsim.motion.rao.TableRAO` is read-only when called)."""
+    return load_rao_table(DEFAULT_TABLE)
+
+
+def _table_path(mesh, particulars, omega, headings_deg, speeds, cache_folder, **kw):
+    from ...ship.mesh import read_mesh
+
+    if isinstance(mesh, (str, os.PathLike)):
+        vertices, faces = read_mesh(mesh)
+    else:
+        vertices, faces = mesh
+    vertices, faces = np.asarray(vertices, float), np.asarray(faces, np.int64)
+    om, hd, sp = solve._grid(omega, headings_deg, speeds)
+    key = _cache_key(vertices, faces, particulars, om, hd, sp, **kw)
+    folder = Path(cache_folder) if cache_folder is not None else cache_dir()
+    return folder / f"bem_{key[:24]}.csv", key, vertices, faces, (om, hd, sp)
+
+
+def read_provenance(path):
+    """The provenance header of a BEM table CSV as a dict of strings (its leading ``# key: value`` lines)."""
+    out = {}
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            if not line.startswith("#"):
+                break
+            key, sep, value = line[1:].partition(":")
+            if sep:
+                out[key.strip()] = value.strip()
+    return out
+
+
+def table_roll_period(path):
+    """The roll natural period [s] a BEM table was solved with (its provenance header)."""
+    return float(read_provenance(path)["roll_natural_period_s"])
+
+
+def cached_bem_table(mesh, particulars=LCU_1610, *, omega=None, headings_deg=None, speeds=None,
+                     max_panel_size=None, rho=RHO_SEAWATER, g=G, mass=None, gm=None, kg=None, radii=None,
+                     roll_damping=None, lid=True, cache_folder=None):
+    """The cached table :func:`bem_table` would return for these inputs, or None when the cache misses (no solve,
+    no Capytaine needed)."""
+    path, *_ = _table_path(mesh, particulars, omega, headings_deg, speeds, cache_folder,
+                           max_panel_size=max_panel_size, rho=rho, g=g, mass=mass, gm=gm, kg=kg, radii=radii,
+                           roll_damping=roll_damping, lid=lid)
+    return load_rao_table(path) if path.is_file() else None
+
+
+def bem_table(mesh, particulars=LCU_1610, *, omega=None, headings_deg=None, speeds=None, max_panel_size=None,
+              rho=RHO_SEAWATER, g=G, mass=None, gm=None, kg=None, radii=None, roll_damping=None, lid=True,
+              cache=True, cache_folder=None, n_threads=None):
+    """A :class:`~shipsim.motion.rao.TableRAO` of a hull by BEM, cached.
+
+    ``mesh``: (vertices, faces) in the body frame or a PLY/OBJ path. The CSV is reused from the cache folder
+    (``cache_folder``, default :func:`cache_dir`) when every input (mesh bytes, particulars, grid, options,
+    model and Capytaine versions) hashes to the same key; written atomically otherwise."""
+    path, key, vertices, faces, (om, hd, sp) = _table_path(
+        mesh, particulars, omega, headings_deg, speeds, cache_folder, max_panel_size=max_panel_size, rho=rho, g=g,
+        mass=mass, gm=gm, kg=kg, radii=radii, roll_damping=roll_damping, lid=lid)
+    if cache and path.is_file():
+        return load_rao_table(path)
+    write_bem_table(path, vertices, faces, particulars, omega=om, headings_deg=hd, speeds=sp,
+                    max_panel_size=max_panel_size, rho=rho, g=g, mass=mass, gm=gm, kg=kg, radii=radii,
+                    roll_damping=roll_damping, lid=lid, n_threads=n_threads, extra_header={"cache_key": key})
+    return load_rao_table(path)
+
+
+#: the largest surge, sway or yaw amplitude a BEM table stores [m/m or rad/m] (below the loader's
+#: MAX_RAO_AMPLITUDE): where w_e -> 0 in following seas the linear response is set by the assumed keeping springs
+#: alone and grows without a hydrodynamic bound (surf-riding, outside linear theory)
+KEEPING_CLIP = 0.95 * MAX_RAO_AMPLITUDE
+
+
+def _clip_keeping_singularity(tables, omega, chi, speeds):
+    """Scale surge, sway and yaw entries above KEEPING_CLIP down to it, in place; returns a one-line account
+    (empty when nothing was clipped). Only the keeping-model DOFs near w_e = 0 can get there."""
+    notes = []
+    for table, u in zip(tables, speeds):
+        for d in ("surge", "sway", "yaw"):
+            v = table[d]
+            a = np.abs(v)
+            big = a > KEEPING_CLIP
+            if big.any():
+                ih, iw = np.nonzero(big)
+                we = omega[iw] + omega[iw] ** 2 * u * np.cos(chi[ih]) / G
+                notes.append(f"{d} at {u:.3g} m/s: {int(big.sum())} entries up to {a.max():.3g} clipped to "
+                             f"{KEEPING_CLIP:g} (|w_e| <= {np.abs(we).max():.3g} rad/s)")
+                v[big] *= KEEPING_CLIP / a[big]
+    return "; ".join(notes)
+
+
+def write_bem_table(out_path, vertices, faces, particulars=LCU_1610, *, extra_header=None, **kw):
+    """Solve and write the CSV table (with a speed column when more than one speed). Returns the info dict."""
+    omega, chi, tables, info = solve.compute_raos(vertices, faces, particulars, **kw)
+    speeds = (0.0,) if kw.get("speeds") is None else tuple(np.atleast_1d(kw["speeds"]).tolist())
+    zeta = info["roll_damping_ratio"]
+    note = (f"BEM radiation + equivalent linear viscous damping {info['viscous_roll_damping_N_m_s']:.4g} N m s "
+            f"(total {zeta:g} of critical at the roll natural frequency)")
+    header = _provenance(mesh_sha256(vertices, faces), particulars, omega, chi, speeds, info, note)
+    header.update(extra_header or {})
+    clipped = _clip_keeping_singularity(tables, omega, chi, speeds)
+    if clipped:
+        header["clipped"] = clipped
+        import warnings
+
+        warnings.warn(f"BEM RAO table: {clipped}", RuntimeWarning, stacklevel=2)
+    if len(speeds) == 1:
+        header["speeds_m_s"] += " (the table holds this speed only)"
+        write_rao_table(out_path, omega, chi, tables[0], header=header)
+    else:
+        write_rao_table(out_path, omega, chi, tables, speeds=speeds, header=header)
+    return info
+
+
+def main_rao(mesh_path, out_path, *, particulars=LCU_1610, omega=None, headings_deg=None, speeds=None,
+             max_panel_size=None, gm=None, kg=None, radii=None, roll_damping=None, n_threads=None):
+    """CLI entry (``shipsim rao --mesh HULL --out TABLE``): read a PLY/OBJ hull in the body frame, solve, write
+    the CSV table. ``mesh_path`` None: the default LCU hull (shipsim.ship.hull.landing_craft_hull). Returns a
+    summary dict (panels, times, roll natural period, output path)."""
+    from ...ship.hull import landing_craft_hull
+    from ...ship.mesh import read_mesh
+
+    vertices, faces = landing_craft_hull() if mesh_path is None else read_mesh(mesh_path)
+    t0 = time.perf_counter()
+    info = write_bem_table(out_path, vertices, faces, particulars, omega=omega, headings_deg=headings_deg,
+                           speeds=speeds, max_panel_size=max_panel_size, gm=gm, kg=kg, radii=radii,
+                           roll_damping=roll_damping, n_threads=n_threads)
+    return {"out": str(out_path), "panels": info["panels"], "lid_panels": info["lid_panels"],
+            "bem_solve_s": info["bem_solve_s"], "total_s": time.perf_counter() - t0,
+            "roll_natural_period_s": 2 * math.pi / info["roll_natural_frequency_rad_s"]}
+
+
+def build_default_table(out_path=DEFAULT_TABLE, n_threads=None):
+    """Regenerate the packaged table of the default ship (LCU 1610 box hull, LCU_1610 particulars, default
+    frequencies and headings, speeds 0, 5.5 and 11 kn)."""
+    return main_rao(None, out_path, particulars=LCU_1610, speeds=DEFAULT_SPEEDS, n_threads=n_threads)
+
+
+def _main(argv=None):
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m shipsim.motion.bem", description=__doc__.splitlines()[0])
+    ap.add_argument("--default", action="store_true", help=f"regenerate {DEFAULT_TABLE.name} (package data)")
+    ap.add_argument("--mesh", help="hull mesh (PLY/OBJ, body frame)")
+    ap.add_argument("--out", help="output CSV")
+    ap.add_argument("--max-panel-size", type=float, default=None)
+    args = ap.parse_args(argv)
+    if args.default:
+        res = build_default_table(args.out or DEFAULT_TABLE)
+    else:
+        if not args.out:
+            ap.error("--out is required (or --default)")
+        res = main_rao(args.mesh, args.out, max_panel_size=args.max_panel_size)
+    print(json.dumps(res, indent=1))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    _main()
