@@ -11,6 +11,6 @@ Stages (one subpackage each, see docs/conventions.md for frames and signs):
 Importing :mod:`shipsim` is light: it never imports sionna, mitsuba or drjit.
 """
 
-__version__ = "0.1.0"
+__version__ = "0.1.0"  # the one version source: pyproject.toml reads it (dynamic version, [tool.setuptools.dynamic])
 
 from .errors import ShipsimError, ConfigError  # noqa: F401
