@@ -242,12 +242,15 @@ def cmd_rao(args):
         raise ShipsimError("shipsim rao: the BEM solver Capytaine is not installed: pip install 'shipsim[bem]'")
     if args.default and args.mesh:
         raise ShipsimError("--default: regenerates the packaged table of the default hull; give --mesh or --default")
-    out = Path(args.out) if args.out else (bem.DEFAULT_TABLE if args.default else None)
-    if out is None:
+    if args.out is None and not args.default:
         raise ShipsimError("--out: required (the RAO table CSV to write), or --default")
+    try:  # never into an installed package; --default without --out: the packaged table, from a checkout only
+        out = bem.table_destination(args.out)
+    except ValueError as e:
+        raise ShipsimError(str(e)) from None
     if out.exists() and out.is_dir():
         raise ShipsimError(f"--out {out}: is a folder; give the CSV file to write")
-    check_writable(out, args.overwrite or (args.default and not args.out))
+    check_writable(out, args.overwrite)
     if args.mesh is not None and not Path(args.mesh).is_file():
         raise ShipsimError(f"--mesh {args.mesh}: file not found")
     over = {}
@@ -369,7 +372,9 @@ def build_parser():
     ra.add_argument("--mesh", help="hull mesh PLY/OBJ in the body frame: x forward, y port, z up, metres, calm "
                                    "waterline z = 0 (default: the LCU 1610 hull)")
     ra.add_argument("--out", help="RAO table CSV to write (ship.rao_table format)")
-    ra.add_argument("--default", action="store_true", help="regenerate the packaged table of the default ship")
+    ra.add_argument("--default", action="store_true",
+                    help="the default ship's table (LCU 1610 hull) into --out; without --out, from a source checkout "
+                         "only, its packaged table shipsim/data/rao/lcu1610_bem.csv (needs --overwrite)")
     ra.add_argument("--gm-m", type=float, default=None, help="transverse metacentric height (default: LCU 3.0 m)")
     ra.add_argument("--roll-damping", type=float, default=None,
                     help="total roll damping ratio at the roll resonance (default: LCU 0.10)")

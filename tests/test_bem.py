@@ -381,6 +381,30 @@ def test_packaged_lcu_table():
     assert abs(t(0.2, 0.0, 0.0)["roll"]) < 1e-8
 
 
+def test_rao_default_never_writes_into_an_installed_package(monkeypatch, capsys):
+    """Regenerating the default ship's table writes where --out says; without --out only into a source checkout
+    (with --overwrite); never into an installed package. Every refusal comes before the solve."""
+    from shipsim.cli import main
+    from shipsim.motion.bem import table as bem_tables
+
+    before = bem.DEFAULT_TABLE.read_bytes() if bem.DEFAULT_TABLE.is_file() else None
+    with monkeypatch.context() as m:
+        m.setattr(bem_tables, "source_checkout", lambda: None)  # as from an installed wheel
+        assert main(["rao", "--default"]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("shipsim: error: --default: give --out") and err.count("\n") == 1, err
+        assert main(["rao", "--default", "--out", str(bem.DEFAULT_TABLE), "--overwrite"]) == 2
+        assert "is inside the installed shipsim package" in capsys.readouterr().err
+        with pytest.raises(ValueError, match="--default: give --out"):
+            bem.build_default_table()
+    if bem.DEFAULT_TABLE.is_relative_to(REPO):  # the tests run from this checkout (an editable install)
+        assert bem.source_checkout() == REPO
+        assert bem.table_destination() == bem.DEFAULT_TABLE
+        assert main(["rao", "--default"]) == 2  # the checkout's own table: only with --overwrite
+        assert "exists; pass --overwrite" in capsys.readouterr().err
+    assert (bem.DEFAULT_TABLE.read_bytes() if bem.DEFAULT_TABLE.is_file() else None) == before
+
+
 # ------------------------------------------------------------------------------------ config, run and CLI
 def test_default_run_uses_the_packaged_table_without_capytaine():
     """ship.rao defaults to bem; the default hull and particulars read the packaged table: no solve, no

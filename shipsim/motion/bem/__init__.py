@@ -53,8 +53,10 @@ Pipeline (all in shipsim's body frame: x forward, y port, z up, calm waterline z
 
 The table (:func:`write_rao_table`) is shipsim's CSV (``load_rao_table``) with a ``speed_m_s`` column when
 several speeds are given, and a provenance header of ``#`` lines. :func:`bem_table` caches it under
-``$SHIPSIM_CACHE_DIR`` or ``~/.cache/shipsim/bem``. ``python -m shipsim.motion.bem --default`` regenerates the
-packaged LCU table ``shipsim/data/rao/lcu1610_bem.csv``.
+``$SHIPSIM_CACHE_DIR`` or ``~/.cache/shipsim/bem``. ``shipsim rao --default --out TABLE`` (or ``python -m
+shipsim.motion.bem``, the same command) solves the default ship's table into TABLE; run from a source checkout,
+``shipsim rao --default --overwrite`` without ``--out`` regenerates the packaged LCU table
+``shipsim/data/rao/lcu1610_bem.csv``. Neither ever writes into an installed package (:func:`table_destination`).
 
 Where the code lives (this package re-exports every public name, so ``from shipsim.motion import bem`` is enough):
 
@@ -63,7 +65,7 @@ Where the code lives (this package re-exports every public name, so ``from ships
 * :mod:`shipsim.motion.bem.solve` -- steps 3 to 6: the Capytaine body and solve, the motion equations,
   :func:`compute_raos` (the whole solve of a mesh) and the default grid ``DEFAULT_OMEGA``, ``DEFAULT_HEADINGS_DEG``;
 * :mod:`shipsim.motion.bem.table` -- the CSV writer, provenance, the cache (:func:`bem_table`,
-  :func:`cached_bem_table`), the packaged table (:func:`default_table`) and the command-line entries.
+  :func:`cached_bem_table`), the packaged table (:func:`default_table`) and where a regenerated one may go.
 
 The grid defaults and :func:`compute_raos` are read from :mod:`~shipsim.motion.bem.solve` at call time: patch them
 there (``monkeypatch.setattr(shipsim.motion.bem.solve, "DEFAULT_OMEGA", ...)``), not on this package.
@@ -76,8 +78,8 @@ from .solve import (CAPYTAINE_REQUIREMENT, DEFAULT_HEADINGS_DEG, DEFAULT_OMEGA, 
                     BEMResult, capytaine_body, compute_raos, natural_frequency, raos_from_bem, solve_bem,
                     viscous_roll_damping)
 from .table import (BEM_MODEL_VERSION, DEFAULT_SPEEDS, DEFAULT_TABLE, KEEPING_CLIP, bem_table, build_default_table,
-                    cache_dir, cached_bem_table, default_table, main_rao, read_provenance,
-                    table_roll_period, write_bem_table, write_rao_table)
+                    cache_dir, cached_bem_table, default_table, main_rao, read_provenance, source_checkout,
+                    table_destination, table_roll_period, write_bem_table, write_rao_table)
 
 __all__ = [
     "BEMResult", "BEM_MODEL_VERSION", "CAPYTAINE_REQUIREMENT", "DEFAULT_HEADINGS_DEG", "DEFAULT_OMEGA", "DEFAULT_RADII",
@@ -85,6 +87,6 @@ __all__ = [
     "PANELS_PER_WAVELENGTH", "REFINE_TRIGGER", "bem_table", "build_default_table", "cache_dir", "cached_bem_table",
     "capytaine_body", "clip_mesh", "compute_raos", "default_table", "hydrostatics", "is_port_starboard_symmetric",
     "main_rao", "mesh_sha256", "natural_frequency", "panel_size_rule", "parametric_hull", "raos_from_bem",
-    "read_provenance", "refine_mesh", "solve_bem", "table_roll_period",
+    "read_provenance", "refine_mesh", "solve_bem", "source_checkout", "table_destination", "table_roll_period",
     "viscous_roll_damping", "wetted_hull", "write_bem_table", "write_rao_table",
 ]

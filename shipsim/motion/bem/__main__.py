@@ -1,6 +1,8 @@
-"""``python -m shipsim.motion.bem``: solve a hull's RAO table, or the default ship's (``--default``); see
-:func:`shipsim.motion.bem.table._main`."""
+"""``python -m shipsim.motion.bem [options]``: the same command as ``shipsim rao [options]`` (a hull's RAO table by
+BEM, or the default ship's with ``--default``; see ``shipsim rao --help``)."""
 
-from .table import _main
+import sys
 
-_main()
+from ...cli import main
+
+sys.exit(main(["rao", *sys.argv[1:]]))

@@ -1,5 +1,5 @@
 """BEM RAO tables: the CSV writer, the provenance header, the cache, the packaged table of the default ship, and the
-command-line entries (``shipsim rao``, ``python -m shipsim.motion.bem``). numpy only; a solve goes through
+entries of ``shipsim rao`` (``python -m shipsim.motion.bem`` is that command). numpy only; a solve goes through
 :func:`shipsim.motion.bem.solve.compute_raos` (looked up on that module at call time).
 """
 
@@ -11,6 +11,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import tempfile
 import time
 from dataclasses import asdict
@@ -267,29 +268,43 @@ def main_rao(mesh_path, out_path, *, particulars=LCU_1610, omega=None, headings_
             "roll_natural_period_s": 2 * math.pi / info["roll_natural_frequency_rad_s"]}
 
 
-def build_default_table(out_path=DEFAULT_TABLE, n_threads=None):
-    """Regenerate the packaged table of the default ship (LCU 1610 box hull, LCU_1610 particulars, default
-    frequencies and headings, speeds 0, 5.5 and 11 kn)."""
-    return main_rao(None, out_path, particulars=LCU_1610, speeds=DEFAULT_SPEEDS, n_threads=n_threads)
+def source_checkout():
+    """The root folder [Path] of the source checkout this shipsim runs from (a pyproject.toml of project ``shipsim``
+    beside the package folder, as in an editable install), or None when it runs from an installed package."""
+    root = DEFAULT_TABLE.parents[3]
+    try:
+        text = (root / "pyproject.toml").read_text(encoding="utf-8")
+    except OSError:
+        return None
+    return root if re.search(r'^name\s*=\s*"shipsim"\s*$', text, re.MULTILINE) else None
 
 
-def _main(argv=None):
-    import argparse
+def table_destination(out=None):
+    """The file [Path] a regenerated RAO table may be written to: ``out``, or (``out`` None) the packaged
+    DEFAULT_TABLE, which only a source checkout may rewrite. shipsim never writes into its installed package:
+    ValueError (one line, naming --out) for ``out`` None outside a checkout and for an ``out`` inside an installed
+    package."""
+    pkg = DEFAULT_TABLE.parents[2]
+    checkout = source_checkout()
+    if out is None:
+        if checkout is None:
+            raise ValueError(f"--default: give --out (the table CSV to write); shipsim runs from an installed package "
+                             f"({pkg}) and never writes into it")
+        return DEFAULT_TABLE
+    out = Path(out)
+    if checkout is None:
+        try:
+            Path(os.path.abspath(out)).resolve().relative_to(pkg)
+        except ValueError:
+            return out
+        raise ValueError(f"--out {out}: is inside the installed shipsim package ({pkg}); write the table elsewhere "
+                         "and give it as ship.rao_table")
+    return out
 
-    ap = argparse.ArgumentParser(prog="python -m shipsim.motion.bem", description=__doc__.splitlines()[0])
-    ap.add_argument("--default", action="store_true", help=f"regenerate {DEFAULT_TABLE.name} (package data)")
-    ap.add_argument("--mesh", help="hull mesh (PLY/OBJ, body frame)")
-    ap.add_argument("--out", help="output CSV")
-    ap.add_argument("--max-panel-size", type=float, default=None)
-    args = ap.parse_args(argv)
-    if args.default:
-        res = build_default_table(args.out or DEFAULT_TABLE)
-    else:
-        if not args.out:
-            ap.error("--out is required (or --default)")
-        res = main_rao(args.mesh, args.out, max_panel_size=args.max_panel_size)
-    print(json.dumps(res, indent=1))
 
-
-if __name__ == "__main__":  # pragma: no cover
-    _main()
+def build_default_table(out_path=None, n_threads=None):
+    """Solve the default ship's table (LCU 1610 box hull, LCU_1610 particulars, default frequencies and headings,
+    speeds 0, 5.5 and 11 kn) into ``out_path``; None: the packaged table, from a source checkout only
+    (:func:`table_destination`). Returns :func:`main_rao`'s summary."""
+    return main_rao(None, table_destination(out_path), particulars=LCU_1610, speeds=DEFAULT_SPEEDS,
+                    n_threads=n_threads)
