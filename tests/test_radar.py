@@ -502,3 +502,34 @@ def test_next_fast_len_equals_scipy():
     from shipsim.radar.echo import _next_fast_len
 
     assert all(_next_fast_len(n) == next_fast_len(n) for n in range(1, 3000))
+
+
+_ECHO_HASH = """
+import hashlib, warnings
+import numpy as np
+warnings.simplefilter("ignore")
+from shipsim import config, resources, scenario
+from shipsim.radar.echo import _kernels
+cfg = config.load(resources.scenario_path("paper_sea_state_4")).override({"duration_s": 1.0})
+r = scenario.run(cfg)
+k = _kernels()[0]
+print(hashlib.sha256(b"".join(c.echo.tobytes() for c in r.cases)).hexdigest(), len(k.stats.cache_hits))
+"""
+
+
+def test_a_fresh_kernel_compile_and_the_cached_kernel_give_the_same_echoes(tmp_path):
+    """The first run after an install (numba compiles the echo kernel) and a later run (numba loads it from its
+    disk cache) give bit-identical echoes. Regression: with fastmath the two differed in the last bits."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    out = []
+    for _ in range(2):
+        r = subprocess.run([sys.executable, "-c", _ECHO_HASH], capture_output=True, text=True, env=env, timeout=600)
+        assert r.returncode == 0, r.stderr
+        out.append(r.stdout.split())
+    assert out[0][1] == "0" and out[1][1] != "0", out  # compiled, then loaded from the cache
+    assert out[0][0] == out[1][0]
+

@@ -27,7 +27,7 @@ def propagated(a, length, inv_lambda):
     return a * complex(math.cos(ph), math.sin(ph))
 
 
-@nb.njit(cache=True, fastmath=True, parallel=True)
+@nb.njit(cache=True, fastmath=False, parallel=True)
 def compressed(length, amp, inv_lambda, fs_over_c, d0, table2, m_half, os_, nbins, out):
     """Add each path's tabulated compressed response to ``out`` [num_pulses, nbins] in place and return it.
 
@@ -35,6 +35,8 @@ def compressed(length, amp, inv_lambda, fs_over_c, d0, table2, m_half, os_, nbin
     ``d0`` delay of bin 0 [samples]; ``table2`` [os + 1, 2M + 1] (:func:`shipsim.radar.echo._table2`);
     ``m_half`` M [samples]; ``os_`` oversampling [-]."""
     # table2[r, q] = T(r / os - M + q): for a fixed fractional offset the bins are contiguous in q.
+    # No fastmath: with it, a freshly compiled kernel and the copy numba loads from its cache gave different last
+    # bits of the echoes of the same run (the first run after an install differed from every later one).
     # Pulses are independent (each writes its own row), so they run in parallel threads with results
     # identical to a serial loop.
     npul, npath = length.shape
