@@ -58,7 +58,7 @@ KIND_LEGS = ((0, 0), (1, 0), (0, 1), (1, 1))  # kind -> (incident source, scatte
 def hull_mesh_path(context):
     """The hull mesh file of a context: ``context.hull_mesh``, else the scene's (default: the packaged
     ``lcu1610.ply``)."""
-    from ..rt.backend import scene_files
+    from ..rt.scenefile import scene_files
 
     return scene_files(context.scene, context.hull_mesh)[1]
 
@@ -234,23 +234,13 @@ class PoBackend(Backend):
         self.stats = {"casts": 0, "rays": 0, "cast_s": 0.0, "kernel_s": 0.0, "pulses": 0, "columns": 0}
 
     # -- ray casting --------------------------------------------------------------------------------------------
-    def _mitsuba(self):
+    def _hull_scene(self):
+        """The Mitsuba scene of the unsubdivided hull (body frame), built on first use."""
         if self._scene is None:
-            from ..rt.llvm import init_mitsuba
+            from ..rt.mesh import ray_scene
 
-            mi = init_mitsuba(sionna=False)
-            import drjit as dr
-
-            V = self.vertices.astype(np.float32)
-            F = self.faces.astype(np.uint32)
-            mesh = mi.Mesh("hull", len(V), len(F), has_vertex_normals=False, has_vertex_texcoords=False)
-            prm = mi.traverse(mesh)
-            prm["vertex_positions"] = dr.ravel(mi.Point3f(V.T))
-            prm["faces"] = dr.ravel(mi.Vector3u(F.T))
-            prm.update()
-            self._mi = mi
-            self._scene = mi.load_dict({"type": "scene", "hull": mesh})
-        return self._mi, self._scene
+            self._scene = ray_scene({"hull": (self.vertices, self.faces)})
+        return self._scene
 
     def occluded(self, origins, directions, maxt):
         """Mitsuba ``ray_test`` in the body frame: bool [n], True where a ray from ``origins`` [n, 3] [m] along
@@ -258,12 +248,9 @@ class PoBackend(Backend):
         n = len(origins)
         if n == 0:
             return np.zeros(0, bool)
-        mi, scene = self._mitsuba()
-        o = np.ascontiguousarray(origins.T, dtype=np.float32)
-        d = np.ascontiguousarray(directions.T, dtype=np.float32)
-        ray = mi.Ray3f(mi.Point3f(o), mi.Vector3f(d))
-        ray.maxt = mi.Float(np.ascontiguousarray(np.minimum(maxt, 3.0e38), dtype=np.float32))
-        hit = np.asarray(scene.ray_test(ray), dtype=bool)
+        from ..rt.mesh import ray_test
+
+        hit = ray_test(self._hull_scene(), origins, directions, np.minimum(maxt, 3.0e38))
         self.stats["rays"] += n
         return hit
 

@@ -1,5 +1,7 @@
-"""Write the Mitsuba XML scene of the ship and the sea (no Mitsuba import needed).
+"""Scene files: write the Mitsuba XML scene of the ship and the sea, and find a run's scene and hull mesh (no
+Mitsuba import needed).
 
+:func:`scene_files` resolves a run's (scene XML, hull mesh) pair, the one both ray-cast backends load.
 ``shipsim scene`` (or :func:`write_scene`) regenerates ``scenes/``: ``landing_craft.xml``, ``meshes/lcu1610.ply``
 and ``meshes/sea.ply``. The XML loads in plain ``sionna.rt.load_scene`` too (ship placed 5 km down range on +x;
 shipsim re-poses it on every pulse). The sea-water material is ITU-R P.527-6 sea water at the carrier (computed,
@@ -11,6 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..errors import ConfigError
 from ..ship.hull import landing_craft_hull, sea_plane
 from ..ship.mesh import write_ply
 
@@ -47,6 +50,20 @@ XML = """<scene version="2.1.0">
     </shape>
 {walls}</scene>
 """
+
+def scene_files(scene=None, hull_mesh=None):
+    """(scene XML path, hull mesh path str): the given ones, or the packaged landing-craft scene and its hull. The
+    hull mesh defaults to ``meshes/lcu1610.ply`` beside the scene. One-line errors name the missing file."""
+    from ..resources import scene_path
+
+    xml = Path(scene) if scene else scene_path()
+    if not xml.is_file():
+        raise ConfigError(f"scene: {xml}: scene file not found")
+    hull = Path(hull_mesh) if hull_mesh else xml.parent / "meshes" / "lcu1610.ply"
+    if not hull.is_file():
+        raise ConfigError(f"ship.hull_mesh: {hull}: file not found")
+    return xml, str(hull)
+
 
 WALL = """
     <!-- {name}: a flat rectangle of ITU-R P.2040 {itu} ({thickness:g} m thick); its bounces are traced by Sionna -->

@@ -1,0 +1,44 @@
+"""Mitsuba meshes and ray tests from numpy arrays (the ``po`` backend's hull, the ``sionna`` backend's occluders).
+
+Each function initialises Mitsuba itself (:func:`shipsim.rt.llvm.init_mitsuba` without Sionna: a working libLLVM,
+then the variant ``llvm_ad_mono_polarized``), so importing this module imports neither Mitsuba nor Dr.Jit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .llvm import init_mitsuba
+
+
+def mesh_from_arrays(name, vertices, faces):
+    """A Mitsuba triangle mesh ``name`` from ``vertices`` [V, 3] [m] and ``faces`` [F, 3] (vertex indices), stored
+    as float32 and uint32 (no vertex normals, no texture coordinates)."""
+    mi = init_mitsuba(sionna=False)
+    import drjit as dr
+
+    V = np.asarray(vertices).astype(np.float32)
+    F = np.asarray(faces).astype(np.uint32)
+    mesh = mi.Mesh(name, len(V), len(F), has_vertex_normals=False, has_vertex_texcoords=False)
+    prm = mi.traverse(mesh)
+    prm["vertex_positions"] = dr.ravel(mi.Point3f(V.T))
+    prm["faces"] = dr.ravel(mi.Vector3u(F.T))
+    prm.update()
+    return mesh
+
+
+def ray_scene(shapes):
+    """A Mitsuba scene of the meshes ``shapes`` {name: (vertices [V, 3] [m], faces [F, 3])}, for :func:`ray_test`."""
+    mi = init_mitsuba(sionna=False)
+    return mi.load_dict({"type": "scene", **{n: mesh_from_arrays(n, v, f) for n, (v, f) in shapes.items()}})
+
+
+def ray_test(scene, origins, directions, maxt):
+    """Mitsuba ``ray_test`` of the rays from ``origins`` [n, 3] [m] along the unit ``directions`` [n, 3] up to
+    ``maxt`` [n] [m] (float32, so at most 3.4e38): bool [n], True where a ray meets a shape of ``scene``."""
+    mi = init_mitsuba(sionna=False)
+    o = np.ascontiguousarray(origins.T, dtype=np.float32)
+    d = np.ascontiguousarray(directions.T, dtype=np.float32)
+    ray = mi.Ray3f(mi.Point3f(o), mi.Vector3f(d))
+    ray.maxt = mi.Float(np.ascontiguousarray(maxt, dtype=np.float32))
+    return np.asarray(scene.ray_test(ray), dtype=bool)
