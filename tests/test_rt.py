@@ -32,7 +32,7 @@ from shipsim.backends.base import BackendContext, PoseBlock, apply_rules  # noqa
 from shipsim.backends.image_method import ImageMethodBackend  # noqa: E402
 from shipsim.pipeline.build import plan  # noqa: E402
 from shipsim.resources import scene_path  # noqa: E402
-from shipsim.rt.backend import SionnaBackend  # noqa: E402
+from shipsim.backends.sionna import SionnaBackend  # noqa: E402
 from shipsim.ship.kinematics import rotation_matrices  # noqa: E402
 
 
@@ -95,11 +95,11 @@ def test_float32_delays_are_worse_than_float64_lengths(sea_setup):
     su, radar, scat, be = sea_setup
     t, pos, vel, ref, R = _poses(scat, 2, seed=3)
     im = su.paths(ImageMethodBackend(su.ctx), t, pos, vel, ref, R)
-    be.length_mode = "float32"
+    be._length_mode = "float32"
     try:
         p32 = su.paths(be, t, pos, vel, ref, R)
     finally:
-        be.length_mode = "float64"
+        be._length_mode = "float64"
     p64 = su.paths(be, t, pos, vel, ref, R)
     ok = (p32.gain != 0) & (im.gain != 0)
     k = 2 * math.pi / radar.wavelength
@@ -122,11 +122,11 @@ def test_no_recompiles_across_poses(sea_setup):
     ref = np.stack([5000 + 1.8 * t, 1.8 * t, 1.0 + 0.1 * np.sin(3 * t)], 1)
     pos = ref[:, None, :] + np.einsum("tij,nj->tni", R, scat.positions)
     vel = np.zeros_like(pos)
-    be(t[:2], pos[:2], vel[:2], ref[:2], R[:2])
+    be.paths(PoseBlock(t[:2], pos[:2], vel[:2], ref[:2], np.zeros_like(ref[:2]), R[:2]))
     dr.set_flag(dr.JitFlag.KernelHistory, True)
     try:
         dr.kernel_history()
-        be(t[2:], pos[2:], vel[2:], ref[2:], R[2:])
+        be.paths(PoseBlock(t[2:], pos[2:], vel[2:], ref[2:], np.zeros_like(ref[2:]), R[2:]))
         hist = dr.kernel_history()
     finally:
         dr.set_flag(dr.JitFlag.KernelHistory, False)
@@ -162,14 +162,14 @@ def test_scene_loads_in_plain_sionna_and_material_follows_frequency():
     su = _Setup(config.validate({"backend": "sionna", "sea": {"reflect": True, "temperature_c": 10.0}}))
     su = _Setup(su.cfg, su.scat.subset(np.arange(4)))
     be = SionnaBackend(su.ctx)
-    be.set_frequency(10e9)
-    m = be.sea_material
+    be._set_frequency(10e9)
+    m = be._state.sea_material
     assert float(m.relative_permittivity[0]) == pytest.approx(seawater_permittivity(10e9, 10, 35).real, rel=1e-5)
     assert float(m.conductivity[0]) == pytest.approx(effective_conductivity(10e9, 10, 35), rel=1e-5)
 
 
 def test_scene_and_solver_built_once_per_run(monkeypatch):
-    import shipsim.rt.backend as rb
+    import shipsim.backends.sionna as rb
 
     built = []
     orig = rb.SionnaBackend.__init__
@@ -210,7 +210,7 @@ def test_analytic_sea_keeps_every_path_of_points_near_the_water():
     # sampled search misses (each pose is lowered until its lowest point is 3 cm above the water)
     su = _Setup(config.validate({"backend": "sionna", "sea": {"reflect": True}, "sionna": {"retrace": "every"}}))
     be = SionnaBackend(su.ctx)
-    assert be.sea_analytic and be.max_depth == 1  # a flat-sea scene: Sionna traces line of sight only
+    assert be._state.sea_analytic and be._state.max_depth == 1  # a flat-sea scene: Sionna traces line of sight only
     t, pos, vel, ref, R = _poses(su.scat, 3, seed=5, heave=0.0)
     dz = 0.03 - pos[..., 2].min(axis=1)
     pos[..., 2] += dz[:, None]
@@ -251,7 +251,7 @@ def test_wall_paths_found_with_image_theory_lengths_and_fresnel_gains(tmp_path, 
     su = _Setup(cfg, base)
     su.ctx = BackendContext(su.radar, su.scat, su.plan.sea, str(xml), None, cfg.sionna)
     be = SionnaBackend(su.ctx)
-    assert be.extra == ["wall"] and be.max_depth == 3
+    assert be._state.extra == ["wall"] and be._state.max_depth == 3
     t, pos, vel, ref, R = _poses(su.scat, 3, seed=2, heave=0.5)
     pt = su.paths(be, t, pos, vel, ref, R)
     im = su.paths(ImageMethodBackend(su.ctx), t, pos, vel, ref, R)
@@ -262,13 +262,13 @@ def test_wall_paths_found_with_image_theory_lengths_and_fresnel_gains(tmp_path, 
     rw[0] = 2 * X - rp[0]  # the radar mirrored in the wall plane
     d1 = np.linalg.norm(pos - rp, axis=2)
     dw = np.linalg.norm(pos - rw, axis=2)
-    mat = be.scene.get("wall").radio_material
+    mat = be._state.scene.get("wall").radio_material
     omega = 2 * math.pi * su.radar.carrier
     eps = complex(float(mat.relative_permittivity[0]), -float(mat.conductivity[0]) / (EPS0 * omega))
-    wall_id = next(o for o, nm in be.shape_name.items() if nm == "wall")
+    wall_id = next(o for o, nm in be._state.shape_name.items() if nm == "wall")
     seen = {1: set(), 2: set()}
     for c in np.nonzero(pt.kind == 4)[0]:
-        _, i, s_in, s_out = be.last_columns[c]
+        _, i, s_in, s_out = be._columns[c]
         bounces = [s for s in (s_in, s_out) if s[0] >= 0]
         if any(s[0] != wall_id for s in bounces):
             continue  # a wall-and-sea path

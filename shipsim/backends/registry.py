@@ -26,7 +26,7 @@ ENTRY_POINT_GROUP = "shipsim.backends"
 _BUILTIN = {
     "free_space": "shipsim.backends.free_space:FreeSpaceBackend",
     "image_method": "shipsim.backends.image_method:ImageMethodBackend",
-    "sionna": "shipsim.rt.backend:SionnaBackend",
+    "sionna": "shipsim.backends.sionna:SionnaBackend",
     "po": "shipsim.backends.po:PoBackend",
 }
 _NAME_RE = re.compile(r"^[a-z][a-z0-9_]{0,63}$")
