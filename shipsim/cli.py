@@ -195,9 +195,11 @@ def cmd_bench(args):
 
 
 def cmd_results(args):
-    from .studies import paper
-
-    return paper.main(args)
+    opts = (["--out", args.out] if args.out != "docs" else []) + [
+        f"--{k.replace('_', '-')}" for k in ("multipath", "no_sionna", "mesh", "clutter", "quick", "overwrite")
+        if getattr(args, k)]
+    raise ShipsimError("shipsim results: the studies that write docs/results.md are not in the package; from the "
+                       f"root of a source checkout run: python -m {' '.join(['studies.results', *opts])}")
 
 
 def cmd_scene(args):
@@ -358,7 +360,8 @@ def build_parser():
     b.add_argument("--quick", action="store_true", help="smaller sizes (for a smoke test)")
     b.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     b.set_defaults(func=cmd_bench)
-    s = sub.add_parser("results", help="regenerate docs/results.md and its figures from the paper scenarios")
+    s = sub.add_parser("results", help="moved: python -m studies.results, from a source checkout (the studies that "
+                                       "write docs/results.md are not in the package)")
     s.add_argument("--out", default="docs", help="folder for results.md and figures (default: docs)")
     s.add_argument("--multipath", action="store_true", help="also run the multipath comparison (Sionna RT, ~1 min)")
     s.add_argument("--no-sionna", action="store_true", help="multipath comparison without Sionna (image method only)")

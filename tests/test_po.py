@@ -441,7 +441,7 @@ def test_default_hull_rcs_converges_with_facet_subdivision():
     specular lobes (bow, beams, stern) agree within 0.2 dB between the default 0.75 m facets and 0.375 m; the
     coarse 3 m facets are off by up to ~1 dB there. (Off-specular, ~45 dB below the lobes, the binary per-facet
     visibility makes the low levels move by several dB: stated in docs/models.md.)"""
-    from shipsim.studies.mesh import rcs_vs_aspect
+    from studies.mesh import rcs_vs_aspect
 
     b = np.array([0.0, 90.0, 180.0, 270.0])
     fine = 10 * np.log10(rcs_vs_aspect(b, max_facet_m=0.375)[1])

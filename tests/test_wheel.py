@@ -44,6 +44,10 @@ def test_wheel_has_the_package_data(installed):
     for rel in ("scenes/landing_craft.xml", "scenes/meshes/lcu1610.ply", "scenes/meshes/sea.ply",
                 "configs/default.yaml", "configs/paper_sea_state_4.yaml"):
         assert (data / rel).is_file(), rel
+    # the benchmarks are in the wheel; the doc-writing studies (the repository's studies/) are not
+    assert sorted(p.name for p in (target / "shipsim" / "studies").glob("*.py")) == [
+        "__init__.py", "accuracy.py", "bench.py", "clutter_bench.py"]
+    assert not (target / "studies").exists()
 
 
 def test_wheel_runs_the_readme_commands(installed):
@@ -57,8 +61,18 @@ def test_wheel_runs_the_readme_commands(installed):
     assert r.returncode == 0 and (work / "replot" / "default_radar.png").is_file(), r.stderr[-2000:]
     r = _shipsim(installed, "bench", "motion", "--quick")
     assert r.returncode == 0, r.stderr[-2000:]
+    # the doc-writing studies are the checkout's (python -m studies.results): a one-line pointer, exit 2
     r = _shipsim(installed, "results", "--quick", "--out", "docs_out")
-    assert r.returncode == 0 and (work / "docs_out" / "results.md").is_file(), r.stderr[-2000:]
+    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr[-2000:]
+    assert "python -m studies.results --out docs_out --quick" in r.stderr and not (work / "docs_out").exists()
+    # regenerating the packaged RAO table never writes into the installed package
+    table = installed[0] / "shipsim" / "data" / "rao" / "lcu1610_bem.csv"
+    before = table.read_bytes()
+    r = _shipsim(installed, "rao", "--default")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr[-2000:]
+    assert "never writes into it" in r.stderr or "Capytaine is not installed" in r.stderr, r.stderr
+    r = _shipsim(installed, "rao", "--default", "--out", str(table), "--overwrite")
+    assert r.returncode == 2 and table.read_bytes() == before, r.stderr[-2000:]
     r = _shipsim(installed, "scene", "--out", "myscene")
     assert r.returncode == 0 and (work / "myscene" / "landing_craft.xml").is_file(), r.stderr[-2000:]
 

@@ -357,7 +357,7 @@ def main(args):
         from shipsim.studies.accuracy import bench_accuracy
         rows += bench_accuracy(args)
     if which in ("all", "clutter"):
-        from shipsim.studies.clutter import bench_clutter
+        from shipsim.studies.clutter_bench import bench_clutter
         rows += bench_clutter(args.quick)
     lines = [f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}, "
              f"numpy {np.__version__}", "", "| benchmark | size | time [s] | result |", "|---|---|---|---|"]

@@ -1,7 +1,7 @@
 """Closed-form vs BEM RAOs of the default ship, and what the choice does to the paper's micro-Doppler.
 
-Part of ``shipsim results`` (docs/results.md, "RAO source"): a figure of amplitude and phase per DOF at zero speed
-and at 5 kn, and the sea-state-4 paper scenario run with ``ship.rao: closed_form`` and ``ship.rao: bem``.
+Part of ``python -m studies.results`` (docs/results.md, "RAO source"): a figure of amplitude and phase per DOF at
+zero speed and at 5 kn, and the sea-state-4 paper scenario run with ``ship.rao: closed_form`` and ``ship.rao: bem``.
 """
 
 from __future__ import annotations
