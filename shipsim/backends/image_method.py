@@ -25,7 +25,6 @@ import math
 import numpy as np
 
 from ..paths import PathTable
-from ..sea.water import sea_permittivity  # noqa: F401  (its old home: shipsim/studies/multipath.py imports it here)
 from .base import Backend, SeaSurface
 
 
