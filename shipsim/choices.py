@@ -1,32 +1,67 @@
 """Named choices shared by the configuration models and the physics modules (defined once, here).
 
-Each is a tuple of the allowed strings; the typed config refuses anything else with the list in the message, and
-the physics function that takes the same parameter checks against the same tuple.
+Each choice is a ``Literal`` type (what the typed config declares; pydantic refuses anything else and the message
+lists the allowed strings) and a tuple of the same strings derived from it with :func:`typing.get_args` (what the
+physics function that takes the same parameter checks against). Only :mod:`typing` is imported here.
 """
 
-#: degrees of freedom, in the order of every [6, ...] motion array (docs/conventions.md)
-DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+from typing import Literal, get_args
+
+#: a degree of freedom; every [6, ...] motion array is in the order of DOFS (docs/conventions.md)
+Dof = Literal["surge", "sway", "heave", "roll", "pitch", "yaw"]
 #: wave spectra (shipsim.sea.spectra)
-SPECTRUM_KINDS = ("ittc", "bretschneider", "jonswap")
+SpectrumKind = Literal["ittc", "bretschneider", "jonswap"]
 #: directional spreading functions (shipsim.sea.spreading)
-SPREADING_KINDS = ("none", "cos2s", "cos2")
+SpreadingKind = Literal["none", "cos2s", "cos2"]
+#: rough-sea factors on the coherent sea reflection
+RoughnessKind = Literal["none", "ament", "miller_brown"]
+#: sea clutter: off, or a mean-reflectivity model (shipsim.clutter)
+ClutterKind = Literal["off", "nrl", "git", "hybrid"]
+#: earth of the clutter geometry: flat, or the 4/3 effective radius of standard refraction
+EarthModel = Literal["flat", "4/3"]
+#: transmit and receive polarisation
+Polarization = Literal["V", "H"]
 #: range-compression tapers (shipsim.radar.waveform)
-PULSE_WINDOWS = ("rect", "hann", "hamming", "blackman", "taylor", "blackmanharris")
+PulseWindow = Literal["rect", "hann", "hamming", "blackman", "taylor", "blackmanharris"]
 #: spectrogram windows (shipsim.radar.processing)
-STFT_WINDOWS = ("hann", "hamming", "blackman", "boxcar", "gaussian")
+StftWindow = Literal["hann", "hamming", "blackman", "boxcar", "gaussian"]
 #: slow-time signal from the range bins, besides a bin index (shipsim.radar.processing)
-RANGE_BIN_MODES = ("sum", "incoherent")
+RangeBinMode = Literal["sum", "incoherent"]
 #: Sionna re-trace schedules (shipsim.backends.retrace)
-RETRACE_MODES = ("every", "fixed", "adaptive")
+RetraceMode = Literal["every", "fixed", "adaptive"]
 #: Sionna path-length modes
-LENGTH_MODES = ("float64", "float32")
+LengthMode = Literal["float64", "float32"]
 #: Sionna flat-sea paths: analytic specular points with ray-cast legs, or Sionna's own sampled search
-SEA_PATH_MODES = ("analytic", "traced")
+SeaPathMode = Literal["analytic", "traced"]
 #: receive-window modes: follow the ship's mean track block by block, one fixed window, or auto
-RANGE_GATES = ("auto", "track", "fixed")
+RangeGate = Literal["auto", "track", "fixed"]
 #: hull materials of the PO backend (shipsim.em.po)
-PO_MATERIALS = ("pec", "fresnel")
+PoMaterial = Literal["pec", "fresnel"]
 #: built-in ships
-SHIP_MODELS = ("lcu1610",)
+ShipModel = Literal["lcu1610"]
 #: sources of the RAOs: BEM from the hull mesh (shipped table for the default ship), closed form, a CSV table
-RAO_SOURCES = ("bem", "closed_form", "table")
+RaoSource = Literal["bem", "closed_form", "table"]
+#: products a sweep keeps per member (shipsim.sweep)
+SweepProduct = Literal["metrics", "spectrogram", "echo"]
+#: sweep executors
+SweepExecutor = Literal["auto", "serial", "local"]
+
+DOFS = get_args(Dof)
+SPECTRUM_KINDS = get_args(SpectrumKind)
+SPREADING_KINDS = get_args(SpreadingKind)
+ROUGHNESS_KINDS = get_args(RoughnessKind)
+CLUTTER_KINDS = get_args(ClutterKind)
+EARTH_MODELS = get_args(EarthModel)
+POLARIZATIONS = get_args(Polarization)
+PULSE_WINDOWS = get_args(PulseWindow)
+STFT_WINDOWS = get_args(StftWindow)
+RANGE_BIN_MODES = get_args(RangeBinMode)
+RETRACE_MODES = get_args(RetraceMode)
+LENGTH_MODES = get_args(LengthMode)
+SEA_PATH_MODES = get_args(SeaPathMode)
+RANGE_GATES = get_args(RangeGate)
+PO_MATERIALS = get_args(PoMaterial)
+SHIP_MODELS = get_args(ShipModel)
+RAO_SOURCES = get_args(RaoSource)
+SWEEP_PRODUCTS = get_args(SweepProduct)
+SWEEP_EXECUTORS = get_args(SweepExecutor)

@@ -5,6 +5,15 @@ allowed range and meaning (``docs/configuration.md`` is generated from them: ``s
 Units are in the key names (``_deg``, ``_kn``, ``_db``, ``_hz``, ``_m``, ``_s``). Validation stops at the first
 problem with one line naming the key path and the value, e.g. ``radar.prf_hz: must be > 0, got -5``.
 
+One validation language, shared with the sweep file (:mod:`shipsim.sweep.spec`):
+
+* the leaf types below (:data:`Number`, :data:`Integer`, :data:`Flag`, :data:`Text` and their ``...OrNull``
+  forms): ``Annotated`` types whose ``BeforeValidator`` refuses what pydantic's lax mode would take (a bool is not
+  a number, a float is not an integer, a number is finite; YAML 1.1's ``3e9``, read as a string, is a number);
+* choices: the ``Literal`` types of :mod:`shipsim.choices`; bounds: pydantic constraints (``Field(gt=0)``,
+  ``le=...``) and :func:`In` for a closed range; cross-key rules: model validators;
+* :func:`format_error` turns the first error of a pydantic ``ValidationError`` into the one line.
+
 The validated :class:`Scenario` is immutable; :meth:`Scenario.override` returns a re-validated copy with some keys
 changed (``{"sea.heading_deg": 90, "seed": 3}``), which is how studies and sweeps derive their runs.
 Only the builders (:mod:`shipsim.pipeline.build`) read a scenario; physics functions take plain parameters.
@@ -15,18 +24,20 @@ from __future__ import annotations
 import copy
 import math
 import re
+import typing
+import warnings
 from pathlib import Path
-from typing import Any, Optional
+from typing import Annotated, Any, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+import annotated_types
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
 from pydantic_core import PydanticCustomError
 
 from .errors import ConfigError, short_repr
-from .choices import (DOFS, RANGE_BIN_MODES, RETRACE_MODES, SPECTRUM_KINDS, SPREADING_KINDS, STFT_WINDOWS,
-                      PULSE_WINDOWS, LENGTH_MODES, SHIP_MODELS, RANGE_GATES, RAO_SOURCES, PO_MATERIALS,
-                      SEA_PATH_MODES)
+from .choices import (DOFS, RANGE_BIN_MODES, ClutterKind, Dof, EarthModel, LengthMode, PoMaterial, Polarization,
+                      PulseWindow, RangeBinMode, RangeGate, RaoSource, RetraceMode, RoughnessKind, SeaPathMode,
+                      ShipModel, SpectrumKind, SpreadingKind, StftWindow)
 
-_NUM = (int, float)
 #: the largest seed (HDF5 and numpy both take it as a signed 64-bit attribute)
 MAX_SEED = 2**63 - 1
 #: most pulses of one run
@@ -36,161 +47,215 @@ NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,127}$")
 
 _UNITS = {"_deg": "deg", "_kn": "kn", "_db": "dB", "_hz": "Hz", "_m": "m", "_s": "s", "_w": "W", "_k": "K",
           "_c": "degC", "_psu": "psu", "_s_m": "S/m", "_m2": "m^2", "_m_s": "m/s"}
+#: keys whose suffix is not a unit: the cos-2s spreading exponent s is dimensionless
+_NO_UNIT = ("spreading_s",)
 
 
 def unit_of(key):
     """Unit of a config key from its suffix ('' when dimensionless)."""
+    if key.split(".")[-1] in _NO_UNIT:
+        return ""
     for suf in sorted(_UNITS, key=len, reverse=True):
         if key.endswith(suf):
             return _UNITS[suf]
     return ""
 
 
-def _spec(default, doc, kind="num", *, gt=None, ge=None, le=None, rng=None, choices=None, nullable=False,
-          item=None):
-    """A field: ``kind`` one of num, int, bool, str, list, choice, intstr; checks ``gt``, ``ge``, ``rng`` (lo, hi),
-    ``choices`` (a tuple, or the name of a registry resolved when checked)."""
-    spec = {"kind": kind, "gt": gt, "ge": ge, "le": le, "rng": rng, "choices": choices, "nullable": nullable, "item": item}
-    return Field(copy.deepcopy(default), description=doc, json_schema_extra={"shipsim": spec})
+class DeprecatedKeyWarning(UserWarning):
+    """A scenario uses a deprecated key name (shown once per process; a UserWarning, not a DeprecationWarning,
+    which Python hides outside ``__main__``: the scenario file's author is to see it)."""
 
 
-def _tname(kind, nullable):
-    names = {"num": "an integer or a number", "int": "an integer", "bool": "true/false", "str": "a string",
-             "list": "a list", "choice": "a string", "intstr": "a string or an integer"}
-    return names[kind] + (" or null" if nullable else "")
+#: deprecated key path -> its new name
+DEPRECATED_KEYS = {"geometry.aspect_deg": "geometry.course_deg"}
+_RENAMED = {**DEPRECATED_KEYS, **{new: old for old, new in DEPRECATED_KEYS.items()}}
+_warned = set()
 
 
-def _fail(msg):
-    raise PydanticCustomError("shipsim", "{msg}", {"msg": msg})
+def _deprecated(path):
+    """Warn, once per process, that the key ``path`` is deprecated (:data:`DEPRECATED_KEYS`)."""
+    if path not in _warned:
+        _warned.add(path)
+        warnings.warn(f"{path} is deprecated: use {DEPRECATED_KEYS[path]} (same value and meaning)",
+                      DeprecatedKeyWarning, stacklevel=2)
 
 
-def _choices(spec):
-    ch = spec["choices"]
-    if ch == "backends":
-        from .backends import registry
-
-        return list(registry.names())
-    return list(ch)
+def _fail(msg, *at):
+    """Raise the one-line error ``msg`` for the key being validated (``at``: a further key path below it)."""
+    raise PydanticCustomError("shipsim", "{msg}", {"msg": msg, "at": at})
 
 
-def check_value(value, spec):
-    """Validate one leaf value against its spec; returns the typed value or raises a PydanticCustomError whose
-    message is the text after the key path (``must be > 0, got -5``)."""
-    kind, nullable = spec["kind"], spec["nullable"]
-    if value is None:
-        if nullable:
+# -- leaf types ---------------------------------------------------------------------------------------------------
+def _leaf(what, check):
+    """A BeforeValidator: ``check(value)`` returns the value (converted) or None to refuse it with
+    ``must be <what>, got <value>``. ``what`` names the type in messages and in docs/configuration.md."""
+
+    def validate(value):
+        out = check(value)
+        if out is None:
+            _fail(f"must be {what}, got {short_repr(value)}")
+        return out
+
+    validate.what = what
+    return BeforeValidator(validate)
+
+
+def _number(v):
+    if isinstance(v, str):  # YAML 1.1 reads 3e9 (no dot) as a string
+        try:
+            v = float(v)
+        except ValueError:
             return None
-        _fail(f"must be {_tname(kind, False)}, got None")
-    if kind == "bool":
-        if not isinstance(value, bool):
-            _fail(f"must be true/false, got {short_repr(value)}")
-        return value
-    if isinstance(value, bool) and kind != "str":
-        _fail(f"must be {_tname(kind, nullable)}, got {short_repr(value)}")
-    if kind == "num":
-        if isinstance(value, str):
-            try:  # YAML 1.1 reads 3e9 (no dot) as a string
-                value = float(value)
-            except ValueError:
-                _fail(f"must be {_tname(kind, nullable)}, got {short_repr(value)}")
-        if not isinstance(value, _NUM):
-            _fail(f"must be {_tname(kind, nullable)}, got {short_repr(value)}")
-        if not math.isfinite(value):
-            _fail(f"must be finite, got {short_repr(value)}")
-    elif kind == "int":
-        if not isinstance(value, int):
-            _fail(f"must be {_tname(kind, nullable)}, got {short_repr(value)}")
-    elif kind in ("str", "choice"):
-        if not isinstance(value, str):
-            _fail(f"must be {_tname(kind, nullable)}, got {short_repr(value)}")
-    elif kind == "intstr":
-        if not isinstance(value, (int, str)):
-            _fail(f"must be {_tname(kind, nullable)}, got {short_repr(value)}")
-    elif kind == "list":
-        if not isinstance(value, list):
-            _fail(f"must be a list, got {short_repr(value)}")
-        if spec["item"] == "dof":
-            for j, d in enumerate(value):
-                if d not in DOFS:
-                    raise PydanticCustomError("shipsim_item", "{msg}",
-                                              {"msg": f"must be one of {list(DOFS)}, got {short_repr(d)}",
-                                               "index": j})
-        return list(value)
-    if kind == "choice":
-        ch = _choices(spec)
-        if value not in ch:
-            _fail(f"must be one of {ch}, got {short_repr(value)}")
-        return value
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        if spec["gt"] is not None and not value > spec["gt"]:
-            _fail(f"must be > {spec['gt']}, got {short_repr(value)}")
-        if spec["ge"] is not None and not value >= spec["ge"]:
-            _fail(f"must be >= {spec['ge']}, got {short_repr(value)}")
-        if spec.get("le") is not None and not value <= spec["le"]:
-            _fail(f"must be <= {spec['le']}, got {short_repr(value)}")
-        if spec["rng"] is not None and not (spec["rng"][0] <= value <= spec["rng"][1]):
-            _fail(f"must be in [{spec['rng'][0]}, {spec['rng'][1]}], got {short_repr(value)}")
-    if kind == "num":
-        return float(value) if not isinstance(value, int) else value
-    return value
+    elif isinstance(v, bool) or not isinstance(v, (int, float)):
+        return None
+    if not (math.isfinite(v) if isinstance(v, float) else abs(v) < 1e308):
+        _fail(f"must be finite, got {short_repr(v)}")
+    return v
+
+
+def _integer(v):
+    return v if isinstance(v, int) and not isinstance(v, bool) else None
+
+
+def _flag(v):
+    return v if isinstance(v, bool) else None
+
+
+def _text(v):
+    return v if isinstance(v, str) else None
+
+
+def _list(v):
+    return v if isinstance(v, list) else None
+
+
+def _int_or_text(v):
+    return v if isinstance(v, (int, str)) and not isinstance(v, bool) else None
+
+
+#: a finite number: an int or a float (not a bool), or a string YAML 1.1 left unparsed (``3e9``)
+Number = Annotated[float, _leaf("an integer or a number", _number)]
+NumberOrNull = Optional[Annotated[float, _leaf("an integer or a number or null", _number)]]
+#: an int (not a bool, not a float)
+Integer = Annotated[int, _leaf("an integer", _integer)]
+IntegerOrNull = Optional[Annotated[int, _leaf("an integer or null", _integer)]]
+#: true/false only
+Flag = Annotated[bool, _leaf("true/false", _flag)]
+#: a string (no number is turned into one); a choice is ``Annotated[SomeLiteral, TEXT]``
+TEXT = _leaf("a string", _text)
+Text = Annotated[str, TEXT]
+TextOrNull = Optional[Annotated[str, _leaf("a string or null", _text)]]
+#: a list (its items typed by the field: ``Annotated[list[Dof], LIST]``)
+LIST = _leaf("a list", _list)
+
+
+def In(lo, hi):  # noqa: N802 - reads as a type annotation: Annotated[Number, In(0, 60)]
+    """The closed range [lo, hi] (message ``must be in [lo, hi]``)."""
+    return annotated_types.Interval(ge=lo, le=hi)
+
+
+def _backend(name):
+    from .backends import registry
+
+    if not registry.known(name):
+        _fail(f"must be one of {list(registry.names())}, got {short_repr(name)}")
+    return name
+
+
+def _range_bins(v):
+    if isinstance(v, str) and v not in RANGE_BIN_MODES:
+        _fail(f"must be 'sum', 'incoherent' or a bin index, got {short_repr(v)}")
+    if isinstance(v, int) and v < 0:
+        _fail(f"a bin index must be >= 0, got {v}")
+    return v
+
+
+def _mapping(what):
+    def check(v):
+        if v is None:
+            return {}
+        if not isinstance(v, (dict, BaseModel)):
+            _fail(f"must be {what}, got {short_repr(v)}")
+        return v
+
+    return BeforeValidator(check)
+
+
+def _options(v):
+    if v is None:
+        return {}
+    if not isinstance(v, dict):
+        _fail(f"must be a mapping of option names to values, got {short_repr(v)}")
+    for k in v:
+        if not isinstance(k, str):
+            _fail(f"an option name must be a string, got {short_repr(k)}")
+    return v
+
+
+# (pydantic runs the BeforeValidators of one Annotated last to first: the type check, listed last, runs first)
+Backend = Annotated[str, BeforeValidator(_backend), TEXT]
+RangeBins = Annotated[Union[RangeBinMode, int], BeforeValidator(_range_bins),
+                      _leaf("a string or an integer", _int_or_text)]
+Section = _mapping("a mapping")
 
 
 class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, validate_default=False)
 
-    @field_validator("*", mode="before")
-    @classmethod
-    def _leaf(cls, value, info):
-        extra = cls.model_fields[info.field_name].json_schema_extra or {}
-        spec = extra.get("shipsim")
-        return check_value(value, spec) if spec else value
-
 
 class Sea(_Section):
     """The seaway: wave spectrum, heading, spreading, and the sea surface as a reflector."""
 
-    sea_state: Optional[int] = _spec(4, "WMO sea state; sets Hs (and Tp for two-parameter spectra) from the "
-                                        "sea-state table unless hs_m is given", "int", rng=(0, 9), nullable=True)
-    hs_m: Optional[float] = _spec(None, "significant wave height (instead of sea_state); at most 30 m, above any "
-                                        "recorded sea", ge=0, le=30, nullable=True)
-    spectrum: str = _spec("ittc", "wave spectrum: ittc (modified Pierson-Moskowitz, Hs only, paper eq. 1), "
-                                  "bretschneider or jonswap (Hs and Tp)", "choice", choices=SPECTRUM_KINDS)
-    tp_s: Optional[float] = _spec(None, "peak period of a two-parameter spectrum (default: the sea-state table)",
-                                  gt=0, le=40, nullable=True)
-    gamma: float = _spec(3.3, "JONSWAP peak enhancement factor", rng=(1, 10))
-    heading_deg: float = _spec(45.0, "encounter angle chi of the waves: 0 head seas, 90 beam seas from "
-                                     "starboard, 180 following seas (docs/conventions.md)", rng=(-360, 360))
-    spreading: str = _spec("none", "directional spreading: none (long-crested), cos2s or cos2", "choice",
-                           choices=SPREADING_KINDS)
-    spreading_s: float = _spec(10.0, "cos-2s spreading exponent s (swell ~ 75; 1000 is all but long-crested)",
-                               gt=0, le=1000)
-    num_directions: int = _spec(15, "direction bins of a spread sea", "int", rng=(1, 181))
-    reflect: bool = _spec(False, "the sea surface reflects (multipath) in the image_method and sionna backends",
-                          "bool")
-    permittivity: Optional[float] = _spec(None, "real relative permittivity of the sea (default: ITU-R P.527 sea "
-                                                "water from temperature_c and salinity_psu)", gt=1, nullable=True)
-    conductivity_s_m: Optional[float] = _spec(None, "conductivity of the sea, with permittivity", ge=0,
-                                              nullable=True)
-    temperature_c: float = _spec(20.0, "sea-water temperature for ITU-R P.527", rng=(-2, 40))
-    salinity_psu: float = _spec(35.0, "sea-water salinity for ITU-R P.527", rng=(0, 40))
-    roughness: str = _spec("none", "rough-sea factor on the coherent sea reflection of image_method and sionna "
-                                   "(with reflect: true): none (flat sea), ament, or miller_brown (with its "
-                                   "Bessel term), from the run's Hs", "choice",
-                           choices=("none", "ament", "miller_brown"))
-    clutter: str = _spec("off", "sea clutter added to the echoes: off, nrl (Gregers-Hansen & Mital 2012), git "
-                                "(Horst et al. 1978) or hybrid (Reilly & Dockery 1990) mean reflectivity, "
-                                "compound-K statistics, Doppler from the run's waves (docs/models.md)", "choice",
-                         choices=("off", "nrl", "git", "hybrid"))
-    clutter_shape: Optional[float] = _spec(None, "K-distribution shape nu of the clutter texture (default: the "
-                                                 "empirical model of Ward, Tough & Watts 2006 from grazing angle "
-                                                 "and cell area)", gt=0, le=1000, nullable=True)
-    clutter_texture_time_s: float = _spec(1.0, "decorrelation time (1/e) of the clutter texture (Ward et al. "
-                                               "2006: of the order of a second)", gt=0, le=1000)
-    clutter_texture_length_m: float = _spec(10.0, "decorrelation length (1/e) of the clutter texture in range "
-                                                  "(Ward et al. 2006: metres to tens of metres)", gt=0, le=100000)
-    clutter_velocity_spread_m_s: float = _spec(0.25, "rms radial velocity of the short, unresolved waves: the "
-                                                     "width of each Bragg line (Ward et al. 2006: speckle "
-                                                     "decorrelates in ~10 ms at X band)", ge=0, le=10)
+    sea_state: Annotated[IntegerOrNull, In(0, 9)] = Field(
+        4, description="WMO sea state; sets Hs (and Tp for two-parameter spectra) from the sea-state table unless "
+                       "hs_m is given")
+    hs_m: NumberOrNull = Field(None, ge=0, le=30, description="significant wave height (instead of sea_state); at "
+                                                              "most 30 m, above any recorded sea")
+    spectrum: Annotated[SpectrumKind, TEXT] = Field(
+        "ittc", description="wave spectrum: ittc (modified Pierson-Moskowitz, Hs only, paper eq. 1), bretschneider "
+                            "or jonswap (Hs and Tp)")
+    tp_s: NumberOrNull = Field(None, gt=0, le=40, description="peak period of a two-parameter spectrum (default: "
+                                                              "the sea-state table)")
+    gamma: Annotated[Number, In(1, 10)] = Field(3.3, description="JONSWAP peak enhancement factor")
+    heading_deg: Annotated[Number, In(-360, 360)] = Field(
+        45.0, description="encounter angle chi of the waves: 0 head seas, 90 beam seas from starboard, 180 "
+                          "following seas (docs/conventions.md)")
+    spreading: Annotated[SpreadingKind, TEXT] = Field("none", description="directional spreading: none "
+                                                                       "(long-crested), cos2s or cos2")
+    spreading_s: Number = Field(10.0, gt=0, le=1000, description="cos-2s spreading exponent s, dimensionless "
+                                                                 "(swell ~ 75; 1000 is all but long-crested)")
+    num_directions: Annotated[Integer, In(1, 181)] = Field(15, description="direction bins of a spread sea")
+    reflect: Flag = Field(False, description="the sea surface reflects (multipath) in the image_method, sionna and "
+                                             "po backends")
+    permittivity: NumberOrNull = Field(None, gt=1, description="real relative permittivity of the sea (default: "
+                                                               "ITU-R P.527 sea water from temperature_c and "
+                                                               "salinity_psu)")
+    conductivity_s_m: NumberOrNull = Field(None, ge=0, description="conductivity of the sea, with permittivity")
+    temperature_c: Annotated[Number, In(-2, 40)] = Field(20.0, description="sea-water temperature for ITU-R P.527")
+    salinity_psu: Annotated[Number, In(0, 40)] = Field(35.0, description="sea-water salinity for ITU-R P.527")
+    roughness: Annotated[RoughnessKind, TEXT] = Field(
+        "none", description="rough-sea factor on the coherent sea reflection of image_method and sionna (with "
+                            "reflect: true): none (flat sea), ament, or miller_brown (with its Bessel term), from "
+                            "the run's Hs")
+    clutter: Annotated[ClutterKind, TEXT] = Field(
+        "off", description="sea clutter added to the echoes: off, nrl (Gregers-Hansen & Mital 2012), git (Horst et "
+                           "al. 1978) or hybrid (Reilly & Dockery 1990) mean reflectivity, compound-K statistics, "
+                           "Doppler from the run's waves (docs/models.md)")
+    clutter_shape: NumberOrNull = Field(
+        None, gt=0, le=1000, description="K-distribution shape nu of the clutter texture (default: the empirical "
+                                         "model of Ward, Tough & Watts 2006 from grazing angle and cell area)")
+    clutter_texture_time_s: Number = Field(1.0, gt=0, le=1000, description="decorrelation time (1/e) of the "
+                                                                           "clutter texture (Ward et al. 2006: of "
+                                                                           "the order of a second)")
+    clutter_texture_length_m: Number = Field(10.0, gt=0, le=100000, description="decorrelation length (1/e) of the "
+                                                                                "clutter texture in range (Ward et "
+                                                                                "al. 2006: metres to tens of "
+                                                                                "metres)")
+    clutter_velocity_spread_m_s: Number = Field(0.25, ge=0, le=10, description="rms radial velocity of the short, "
+                                                                               "unresolved waves: the width of "
+                                                                               "each Bragg line (Ward et al. 2006: "
+                                                                               "speckle decorrelates in ~10 ms at X "
+                                                                               "band)")
 
     @model_validator(mode="before")
     @classmethod
@@ -207,30 +272,32 @@ class Sea(_Section):
 class Ship(_Section):
     """The ship: particulars (overrides of the LCU 1610), RAOs, scatterers and hull mesh."""
 
-    model: str = _spec("lcu1610", "base ship whose particulars the keys below override", "choice",
-                       choices=SHIP_MODELS)
-    speed_kn: float = _spec(5.0, "ship speed through the water", rng=(0, 60))
-    length_m: Optional[float] = _spec(None, "length between perpendiculars", gt=0, nullable=True)
-    beam_m: Optional[float] = _spec(None, "beam", gt=0, nullable=True)
-    draught_m: Optional[float] = _spec(None, "draught", gt=0, nullable=True)
-    block_coefficient: Optional[float] = _spec(None, "block coefficient C_B", rng=(0.2, 1.0), nullable=True)
-    gm_m: Optional[float] = _spec(None, "transverse metacentric height GM", gt=0, nullable=True)
-    roll_period_s: Optional[float] = _spec(None, "natural roll period (default: the IMO Intact Stability Code estimate from B, T, L and GM)",
-                                           gt=0, nullable=True)
-    roll_damping: Optional[float] = _spec(None, "roll damping ratio zeta", rng=(1e-4, 1.99), nullable=True)
-    rao: str = _spec("bem", "RAO source: bem (BEM from the hull mesh by Capytaine; the default ship's table is "
-                            "shipped, another hull or GM is solved once and cached, and needs the bem extra), "
-                            "closed_form (from the main particulars), or table (ship.rao_table; implied by it)",
-                     "choice", choices=RAO_SOURCES)
-    rao_table: Optional[str] = _spec(None, "RAO table CSV (docs/models.md) instead of the closed-form RAOs; "
-                                           "relative to the scenario file", "str", nullable=True)
-    scatterers: str = _spec("lcu1610", "scatterer set: lcu1610 (built-in 100 points), or a YAML/CSV point file "
-                                       "or a PLY/OBJ mesh to sample (relative to the scenario file)", "str")
-    num_points: int = _spec(100, "points sampled from a mesh given as ship.scatterers", "int", rng=(1, 100000))
-    hull_mesh: Optional[str] = _spec(None, "hull mesh (PLY/OBJ, body frame, metres, waterline z = 0) of the "
-                                           "ray-traced target, of the po backend's surface and of the BEM RAOs "
-                                           "(default: the LCU 1610 hull)",
-                                     "str", nullable=True)
+    model: Annotated[ShipModel, TEXT] = Field("lcu1610", description="base ship whose particulars the keys below "
+                                                                  "override")
+    speed_kn: Annotated[Number, In(0, 60)] = Field(5.0, description="ship speed through the water")
+    length_m: NumberOrNull = Field(None, gt=0, description="length between perpendiculars")
+    beam_m: NumberOrNull = Field(None, gt=0, description="beam")
+    draught_m: NumberOrNull = Field(None, gt=0, description="draught")
+    block_coefficient: Annotated[NumberOrNull, In(0.2, 1.0)] = Field(None, description="block coefficient C_B")
+    gm_m: NumberOrNull = Field(None, gt=0, description="transverse metacentric height GM")
+    roll_period_s: NumberOrNull = Field(None, gt=0, description="natural roll period (default: the IMO Intact "
+                                                                "Stability Code estimate from B, T, L and GM)")
+    roll_damping: Annotated[NumberOrNull, In(1e-4, 1.99)] = Field(None, description="roll damping ratio zeta")
+    rao: Annotated[RaoSource, TEXT] = Field(
+        "bem", description="RAO source: bem (BEM from the hull mesh by Capytaine; the default ship's table is "
+                           "shipped, another hull or GM is solved once and cached, and needs the bem extra), "
+                           "closed_form (from the main particulars), or table (ship.rao_table; implied by it)")
+    rao_table: TextOrNull = Field(None, description="RAO table CSV (docs/models.md) used with ship.rao: table "
+                                                    "(implied when only rao_table is given); relative to the "
+                                                    "scenario file")
+    scatterers: Text = Field("lcu1610", description="scatterer set: lcu1610 (built-in 100 points), or a YAML/CSV "
+                                                    "point file or a PLY/OBJ mesh to sample (relative to the "
+                                                    "scenario file)")
+    num_points: Annotated[Integer, In(1, 100000)] = Field(100, description="points sampled from a mesh given as "
+                                                                           "ship.scatterers")
+    hull_mesh: TextOrNull = Field(None, description="hull mesh (PLY/OBJ, body frame, metres, waterline z = 0) of "
+                                                    "the ray-traced target, of the po backend's surface and of the "
+                                                    "BEM RAOs (default: the LCU 1610 hull)")
 
     @model_validator(mode="before")
     @classmethod
@@ -258,140 +325,177 @@ class Ship(_Section):
 class Motion(_Section):
     """The motion synthesis."""
 
-    dofs: list = _spec(["heave", "roll", "pitch", "yaw"], "degrees of freedom of the default case", "list",
-                       item="dof")
-    num_frequencies: int = _spec(200, "wave components per direction", "int", rng=(1, 20000))
+    dofs: Annotated[list[Dof], LIST] = Field(["heave", "roll", "pitch", "yaw"],
+                                             description="degrees of freedom of the default case")
+    num_frequencies: Annotated[Integer, In(1, 20000)] = Field(200, description="wave components per direction")
 
 
 class Geometry(_Section):
     """Where the ship is and where it goes, seen from the radar (docs/conventions.md has a picture)."""
 
-    range_m: float = _spec(5000.0, "ground range from the radar to the ship's reference point at t = 0, along "
-                                   "earth +x (the line of sight)", gt=0)
-    course_deg: float = _spec(45.0, "ship course counter-clockwise from the line of sight radar -> ship: 0 "
-                                    "sails straight away from the radar (stern-on), 180 straight towards it "
-                                    "(bow-on); the radar aspect angle (0 = bow-on) is 180 - course_deg",
-                              rng=(-360, 360))
-    aspect_deg: Optional[float] = _spec(None, "deprecated name of course_deg (same value and meaning)",
-                                        rng=(-360, 360), nullable=True)
-    earth: str = _spec("flat", "earth of the clutter geometry (grazing angles): flat, or 4/3 (effective radius "
-                               "of standard refraction)", "choice", choices=("flat", "4/3"))
+    range_m: Number = Field(5000.0, gt=0, description="ground range from the radar to the ship's reference point "
+                                                      "at t = 0, along earth +x (the line of sight)")
+    course_deg: Annotated[Number, In(-360, 360)] = Field(
+        45.0, description="ship course counter-clockwise from the line of sight radar -> ship: 0 sails straight "
+                          "away from the radar (stern-on), 180 straight towards it (bow-on); the radar aspect "
+                          "angle (0 = bow-on) is 180 - course_deg")
+    aspect_deg: Annotated[NumberOrNull, In(-360, 360)] = Field(
+        None, description="deprecated name of course_deg (same value and meaning; a warning): read into "
+                          "course_deg, so always null once validated")
+    earth: Annotated[EarthModel, TEXT] = Field("flat", description="earth of the clutter geometry (grazing "
+                                                                   "angles): flat, or 4/3 (effective radius of "
+                                                                   "standard refraction)")
+
+    @model_validator(mode="after")
+    def _renamed(self):
+        if self.aspect_deg is not None:  # the deprecated name: its value becomes course_deg
+            if "course_deg" in self.model_fields_set:
+                _fail("give geometry.course_deg (aspect_deg is its deprecated name), not both")
+            _deprecated("geometry.aspect_deg")
+            object.__setattr__(self, "course_deg", self.aspect_deg)
+            object.__setattr__(self, "aspect_deg", None)
+            self.__pydantic_fields_set__.discard("aspect_deg")
+            self.__pydantic_fields_set__.add("course_deg")
+        return self
 
 
 class Radar(_Section):
     """The radar: position, waveform, link budget."""
 
-    height_m: float = _spec(20.0, "antenna height above the mean sea surface", ge=0)
-    carrier_hz: float = _spec(3.0e9, "carrier frequency", gt=0)
-    bandwidth_hz: float = _spec(100.0e6, "LFM sweep bandwidth", gt=0)
-    prf_hz: float = _spec(500.0, "pulse repetition frequency", gt=0)
-    pulse_width_s: float = _spec(10.0e-6, "pulse length", gt=0)
-    sampling_rate_hz: float = _spec(120.0e6, "complex baseband sampling rate (>= bandwidth_hz)", gt=0)
-    pulse_edge_fraction: float = _spec(0.05, "raised-cosine edge of the pulse envelope (fraction of the pulse)",
-                                       rng=(0, 0.5))
-    range_window_m: Optional[float] = _spec(None, "receive-window length (default: the ship's extent plus "
-                                                  "margins around its track)", gt=0, nullable=True)
-    range_gate: str = _spec("auto", "receive window: fixed (one window over the whole track), track (a gate on the "
-                                    "ship's mean track, moved in whole bins every block of 1000 pulses, so a long "
-                                    "record needs few bins), auto (track when it needs under half the bins of "
-                                    "fixed)", "choice", choices=RANGE_GATES)
-    window: str = _spec("hann", "range-compression taper", "choice", choices=PULSE_WINDOWS)
-    sidelobe_floor_db: float = _spec(-70.0, "compressed-response table truncation", rng=(-140, -20))
-    peak_power_w: float = _spec(1000.0, "transmitted peak power", gt=0)
-    antenna_gain_db: float = _spec(30.0, "antenna gain (transmit = receive)", rng=(-30, 80))
-    losses_db: float = _spec(3.0, "system losses", rng=(0, 100))
-    noise_figure_db: float = _spec(3.0, "receiver noise figure", rng=(0, 40))
-    temperature_k: float = _spec(290.0, "reference noise temperature", gt=0)
-    noise: bool = _spec(True, "add thermal noise", "bool")
-    polarization: str = _spec("V", "transmit and receive polarisation (sea reflection and clutter)", "choice",
-                              choices=("V", "H"))
-    azimuth_beamwidth_deg: float = _spec(2.0, "one-way 3 dB azimuth beamwidth (Gaussian beam; the clutter "
-                                              "cells)", gt=0, le=360)
-    elevation_beamwidth_deg: float = _spec(10.0, "one-way 3 dB elevation beamwidth (Gaussian beam pointed at "
-                                                 "the ship at t = 0; the clutter cells)", gt=0, le=180)
+    height_m: Number = Field(20.0, ge=0, description="antenna height above the mean sea surface")
+    carrier_hz: Number = Field(3.0e9, gt=0, description="carrier frequency")
+    bandwidth_hz: Number = Field(100.0e6, gt=0, description="LFM sweep bandwidth")
+    prf_hz: Number = Field(500.0, gt=0, description="pulse repetition frequency")
+    pulse_width_s: Number = Field(10.0e-6, gt=0, description="pulse length")
+    sampling_rate_hz: Number = Field(120.0e6, gt=0, description="complex baseband sampling rate (>= bandwidth_hz)")
+    pulse_edge_fraction: Annotated[Number, In(0, 0.5)] = Field(0.05, description="raised-cosine edge of the pulse "
+                                                                                 "envelope (fraction of the pulse)")
+    range_window_m: NumberOrNull = Field(None, gt=0, description="receive-window length (default: the ship's "
+                                                                 "extent plus margins around its track)")
+    range_gate: Annotated[RangeGate, TEXT] = Field(
+        "auto", description="receive window: fixed (one window over the whole track), track (a gate on the ship's "
+                            "mean track, moved in whole bins every block of 1000 pulses, so a long record needs "
+                            "few bins), auto (track when it needs under half the bins of fixed)")
+    window: Annotated[PulseWindow, TEXT] = Field("hann", description="range-compression taper")
+    sidelobe_floor_db: Annotated[Number, In(-140, -20)] = Field(-70.0, description="compressed-response table "
+                                                                                   "truncation")
+    peak_power_w: Number = Field(1000.0, gt=0, description="transmitted peak power")
+    antenna_gain_db: Annotated[Number, In(-30, 80)] = Field(30.0, description="antenna gain (transmit = receive)")
+    losses_db: Annotated[Number, In(0, 100)] = Field(3.0, description="system losses")
+    noise_figure_db: Annotated[Number, In(0, 40)] = Field(3.0, description="receiver noise figure")
+    temperature_k: Number = Field(290.0, gt=0, description="reference noise temperature")
+    noise: Flag = Field(True, description="add thermal noise")
+    polarization: Annotated[Polarization, TEXT] = Field("V", description="transmit and receive polarisation (sea "
+                                                                         "reflection and clutter)")
+    azimuth_beamwidth_deg: Number = Field(2.0, gt=0, le=360, description="one-way 3 dB azimuth beamwidth "
+                                                                         "(Gaussian beam; the clutter cells)")
+    elevation_beamwidth_deg: Number = Field(10.0, gt=0, le=180, description="one-way 3 dB elevation beamwidth "
+                                                                            "(Gaussian beam pointed at the ship at "
+                                                                            "t = 0; the clutter cells)")
 
 
 class Processing(_Section):
     """Slow-time processing: motion compensation, spectrogram, range-Doppler."""
 
-    motion_compensation: bool = _spec(True, "remove the bulk phase history of the ship's mean track", "bool")
-    spectrogram_window: str = _spec("hann", "STFT window", "choice", choices=STFT_WINDOWS)
-    spectrogram_length: int = _spec(128, "STFT window length [pulses]", "int", rng=(4, 65536))
-    spectrogram_hop: int = _spec(8, "STFT hop [pulses]", "int", rng=(1, 65536))
-    spectrogram_nfft: Optional[int] = _spec(256, "FFT length of the STFT (>= spectrogram_length)", "int",
-                                            rng=(4, 1 << 20), nullable=True)
-    range_bins: Any = _spec("sum", "slow-time signal: sum (coherent sum over bins), incoherent (sum of per-bin "
-                                   "spectrograms) or a bin index", "intstr")
-    cpi_pulses: int = _spec(256, "pulses of the range-Doppler map's coherent interval", "int", rng=(2, 1 << 20))
+    motion_compensation: Flag = Field(True, description="remove the bulk phase history of the ship's mean track")
+    spectrogram_window: Annotated[StftWindow, TEXT] = Field("hann", description="STFT window")
+    spectrogram_length: Annotated[Integer, In(4, 65536)] = Field(128, description="STFT window length [pulses]")
+    spectrogram_hop: Annotated[Integer, In(1, 65536)] = Field(8, description="STFT hop [pulses]")
+    spectrogram_nfft: Annotated[IntegerOrNull, In(4, 1 << 20)] = Field(256, description="FFT length of the STFT "
+                                                                                        "(>= spectrogram_length)")
+    range_bins: RangeBins = Field("sum", description="slow-time signal: sum (coherent sum over bins), incoherent "
+                                                     "(sum of per-bin spectrograms) or a bin index")
+    cpi_pulses: Annotated[Integer, In(2, 1 << 20)] = Field(256, description="pulses of the range-Doppler map's "
+                                                                            "coherent interval")
 
 
 class Outputs(_Section):
     """What a run writes."""
 
-    raw_iq: bool = _spec(False, "synthesise and keep raw fast-time IQ (FFT matched filter)", "bool")
-    figures: bool = _spec(True, "write PNG figures", "bool")
-    range_doppler: bool = _spec(True, "compute the range-Doppler map", "bool")
+    raw_iq: Flag = Field(False, description="synthesise and keep raw fast-time IQ (FFT matched filter)")
+    figures: Flag = Field(True, description="write PNG figures")
+    range_doppler: Flag = Field(True, description="compute the range-Doppler map")
 
 
 class Sionna(_Section):
     """Options of the Sionna RT backend."""
 
-    retrace: str = _spec("adaptive", "when to trace: every pulse, fixed interval, or adaptive", "choice",
-                         choices=RETRACE_MODES)
-    retrace_every: int = _spec(10, "pulses between traces (retrace: fixed)", "int", rng=(1, 100000))
-    retrace_angle_deg: float = _spec(1.0, "adaptive: trace again after the pose turned this much", gt=0)
-    retrace_translation_m: float = _spec(2.0, "adaptive: trace again after the pose moved this much", gt=0)
-    retrace_max_pulses: int = _spec(100, "adaptive: longest interval between traces", "int", rng=(1, 1000000))
-    retrace_box_margin_m: float = _spec(0.5, "adaptive: widening of the target box for the visibility classes",
-                                        ge=0)
-    length_mode: str = _spec("float64", "path lengths: float64 from the traced virtual sources, or Sionna's own "
-                                        "float32 delays", "choice", choices=LENGTH_MODES)
-    samples_per_sp: int = _spec(256, "rays per scattering point", "int", rng=(1, 10000000))
-    sea_paths: str = _spec("analytic", "flat-sea bounce paths: analytic (the specular point of the plane z = 0 for "
-                                       "every point, legs tested by ray casts against the scene's other shapes: "
-                                       "deterministic) or traced (Sionna's sampled search, which misses some "
-                                       "paths of points near the water)", "choice", choices=SEA_PATH_MODES)
+    retrace: Annotated[RetraceMode, TEXT] = Field("adaptive", description="when to trace: every pulse, fixed "
+                                                                          "interval, or adaptive")
+    retrace_every: Annotated[Integer, In(1, 100000)] = Field(10, description="pulses between traces (retrace: "
+                                                                             "fixed)")
+    retrace_angle_deg: Number = Field(1.0, gt=0, description="adaptive: trace again after the pose turned this "
+                                                             "much")
+    retrace_translation_m: Number = Field(2.0, gt=0, description="adaptive: trace again after the pose moved this "
+                                                                 "much")
+    retrace_max_pulses: Annotated[Integer, In(1, 1000000)] = Field(100, description="adaptive: longest interval "
+                                                                                    "between traces")
+    retrace_box_margin_m: Number = Field(0.5, ge=0, description="adaptive: widening of the target box for the "
+                                                                "visibility classes")
+    length_mode: Annotated[LengthMode, TEXT] = Field("float64", description="path lengths: float64 from the traced "
+                                                                            "virtual sources, or Sionna's own "
+                                                                            "float32 delays")
+    samples_per_sp: Annotated[Integer, In(1, 10000000)] = Field(256, description="rays per scattering point")
+    sea_paths: Annotated[SeaPathMode, TEXT] = Field(
+        "analytic", description="flat-sea bounce paths: analytic (the specular point of the plane z = 0 for every "
+                                "point, legs tested by ray casts against the scene's other shapes: deterministic) "
+                                "or traced (Sionna's sampled search, which misses some paths of points near the "
+                                "water)")
 
 
 class Po(_Section):
     """Options of the physical-optics backend (backend: po): the hull mesh's facets, shadowing, sea paths."""
 
-    max_facet_m: Optional[float] = _spec(None, "longest facet edge after subdivision (default: half the range "
-                                               "resolution, c / (4 radar.bandwidth_hz))", gt=0, nullable=True)
-    recast_deg: float = _spec(0.01, "re-cast the shadowing rays when the body-frame direction to the radar (or "
-                                   "its sea image) has turned this much since the last cast; 0: every pulse",
-                              ge=0)
-    recast_max_pulses: int = _spec(500, "longest interval between casts", "int", rng=(1, 1000000))
-    sea_paths: bool = _spec(True, "the three hull-sea paths per facet when sea.reflect is true (false: direct "
-                                  "paths only)", "bool")
-    material: str = _spec("pec", "hull surface: pec (perfect conductor) or fresnel (the PEC amplitude times the "
-                                 "Fresnel reflection of permittivity / conductivity_s_m at the local incidence)",
-                          "choice", choices=PO_MATERIALS)
-    permittivity: float = _spec(4.0, "real relative permittivity of a fresnel hull", gt=1)
-    conductivity_s_m: float = _spec(0.0, "conductivity of a fresnel hull", ge=0)
-    ray_offset_m: float = _spec(1.0e-3, "start of a shadowing ray off its facet, along the normal", gt=0, le=1)
+    max_facet_m: NumberOrNull = Field(None, gt=0, description="longest facet edge after subdivision (default: half "
+                                                              "the range resolution, c / (4 radar.bandwidth_hz))")
+    recast_deg: Number = Field(0.01, ge=0, description="re-cast the shadowing rays when the body-frame direction to "
+                                                       "the radar (or its sea image) has turned this much since the "
+                                                       "last cast; 0: every pulse")
+    recast_max_pulses: Annotated[Integer, In(1, 1000000)] = Field(500, description="longest interval between "
+                                                                                   "casts")
+    sea_paths: Flag = Field(True, description="the three hull-sea paths per facet when sea.reflect is true (false: "
+                                              "direct paths only)")
+    material: Annotated[PoMaterial, TEXT] = Field(
+        "pec", description="hull surface: pec (perfect conductor) or fresnel (the PEC amplitude times the Fresnel "
+                           "reflection of permittivity / conductivity_s_m at the local incidence)")
+    permittivity: Number = Field(4.0, gt=1, description="real relative permittivity of a fresnel hull")
+    conductivity_s_m: Number = Field(0.0, ge=0, description="conductivity of a fresnel hull")
+    ray_offset_m: Number = Field(1.0e-3, gt=0, le=1, description="start of a shadowing ray off its facet, along the "
+                                                                 "normal")
+
+
+def _case_name(v):
+    if not isinstance(v, str) or not v:
+        _fail(f"must be a non-empty string, got {short_repr(v)}")
+    return v
 
 
 class Case(BaseModel):
     """One case: a name and the DOFs it enables (same sea and seed as the other cases)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
-    name: str = Field(description="case name (figures, result coordinate)")
-    dofs: Optional[list] = Field(None, description="enabled DOFs (default: motion.dofs)")
+    name: Annotated[str, BeforeValidator(_case_name)] = Field(description="case name (figures, result coordinate)")
+    dofs: Optional[Annotated[list[Dof], LIST]] = Field(None, description="enabled DOFs (default: motion.dofs)")
 
-    @field_validator("name", mode="before")
-    @classmethod
-    def _name(cls, v):
-        if not isinstance(v, str) or not v:
-            _fail(f"must be a non-empty string, got {short_repr(v)}")
-        return v
 
-    @field_validator("dofs", mode="before")
-    @classmethod
-    def _dofs(cls, v):
-        if v is None:
-            return None
-        return check_value(v, {"kind": "list", "item": "dof", "nullable": True})
+def _cases(v):
+    if v is None:
+        return None
+    if not isinstance(v, list):
+        _fail(f"must be a list of cases, got {short_repr(v)}")
+    if not v:
+        _fail("must list at least one case (or leave cases out for one case 'all' with motion.dofs), got []")
+    for i, c in enumerate(v):
+        if not isinstance(c, (dict, Case)):
+            _fail(f"must be a mapping with name and dofs, got {short_repr(c)}", i)
+    return v
+
+
+def _result_name(v):
+    if v is not None and not NAME_RE.match(v):
+        _fail(f"must be a plain file name (a letter or digit, then letters, digits, '.', '_' or '-'; at most "
+              f"128 characters), got {short_repr(v)}")
+    return v
 
 
 SECTIONS = {"sea": Sea, "ship": Ship, "motion": Motion, "geometry": Geometry, "radar": Radar,
@@ -401,58 +505,31 @@ SECTIONS = {"sea": Sea, "ship": Ship, "motion": Motion, "geometry": Geometry, "r
 class Scenario(_Section):
     """A whole scenario. Sections as attributes (``cfg.radar.prf_hz``); :attr:`cases` always filled in."""
 
-    name: Optional[str] = _spec(None, "result name, a plain file name (letters, digits, . _ -; at most 128 "
-                                      "characters); default: the scenario file's name", "str", nullable=True)
-    description: str = _spec("", "free text stored with the result", "str")
-    seed: int = _spec(0, "seed of every random stream of the run", "int", rng=(0, MAX_SEED))
-    duration_s: float = _spec(10.0, "record length (pulses = duration_s * prf_hz)", gt=0)
-    backend: str = _spec("free_space", "propagation backend (shipsim.backends.registry)", "choice",
-                         choices="backends")
-    scene: Optional[str] = _spec(None, "Mitsuba XML scene of the sionna backend (default: the packaged "
-                                       "landing-craft scene); relative to the scenario file", "str", nullable=True)
-    sea: Sea = Field(default_factory=Sea, description=Sea.__doc__)
-    ship: Ship = Field(default_factory=Ship, description=Ship.__doc__)
-    motion: Motion = Field(default_factory=Motion, description=Motion.__doc__)
-    geometry: Geometry = Field(default_factory=Geometry, description=Geometry.__doc__)
-    radar: Radar = Field(default_factory=Radar, description=Radar.__doc__)
-    processing: Processing = Field(default_factory=Processing, description=Processing.__doc__)
-    outputs: Outputs = Field(default_factory=Outputs, description=Outputs.__doc__)
-    sionna: Sionna = Field(default_factory=Sionna, description=Sionna.__doc__)
-    po: Po = Field(default_factory=Po, description=Po.__doc__)
-    cases: Optional[list[Case]] = Field(None, description="cases of the run (default: one case 'all' with "
-                                                          "motion.dofs)")
-
-    @field_validator(*SECTIONS, mode="before")
-    @classmethod
-    def _section(cls, v, info):
-        if v is None:
-            return {}
-        if not isinstance(v, (dict, BaseModel)):
-            _fail(f"must be a mapping, got {short_repr(v)}")
-        return v
-
-    @field_validator("cases", mode="before")
-    @classmethod
-    def _cases(cls, v):
-        if v is None:
-            return None
-        if not isinstance(v, list):
-            _fail(f"must be a list of cases, got {short_repr(v)}")
-        if not v:
-            _fail("must list at least one case (or leave cases out for one case 'all' with motion.dofs), got []")
-        for i, c in enumerate(v):
-            if not isinstance(c, (dict, Case)):
-                raise PydanticCustomError("shipsim_item", "{msg}", {"msg": "must be a mapping with name and dofs, "
-                                                                    f"got {short_repr(c)}", "index": i})
-        return v
-
-    @field_validator("name", mode="after")
-    @classmethod
-    def _name(cls, v):
-        if v is not None and not NAME_RE.match(v):
-            _fail(f"must be a plain file name (a letter or digit, then letters, digits, '.', '_' or '-'; at most "
-                  f"128 characters), got {short_repr(v)}")
-        return v
+    name: Annotated[TextOrNull, AfterValidator(_result_name)] = Field(
+        None, description="result name, a plain file name (letters, digits, . _ -; at most 128 characters); "
+                          "default: the scenario file's name")
+    description: Text = Field("", description="free text stored with the result")
+    seed: Annotated[Integer, In(0, MAX_SEED)] = Field(0, description="seed of every random stream of the run")
+    duration_s: Number = Field(10.0, gt=0, description="record length (pulses = duration_s * prf_hz)")
+    backend: Backend = Field("free_space", description="propagation backend (shipsim.backends.registry: the "
+                                                       "built-ins, registered classes and installed plug-ins)")
+    backend_options: Annotated[dict[str, Any], BeforeValidator(_options)] = Field(
+        default_factory=dict, description="options of a plug-in backend, a mapping of option names to values: "
+                                          "checked by the build stage against that backend's own pydantic "
+                                          "options_model, not here")
+    scene: TextOrNull = Field(None, description="Mitsuba XML scene of the sionna backend (default: the packaged "
+                                                "landing-craft scene); relative to the scenario file")
+    sea: Annotated[Sea, Section] = Field(default_factory=Sea, description=Sea.__doc__)
+    ship: Annotated[Ship, Section] = Field(default_factory=Ship, description=Ship.__doc__)
+    motion: Annotated[Motion, Section] = Field(default_factory=Motion, description=Motion.__doc__)
+    geometry: Annotated[Geometry, Section] = Field(default_factory=Geometry, description=Geometry.__doc__)
+    radar: Annotated[Radar, Section] = Field(default_factory=Radar, description=Radar.__doc__)
+    processing: Annotated[Processing, Section] = Field(default_factory=Processing, description=Processing.__doc__)
+    outputs: Annotated[Outputs, Section] = Field(default_factory=Outputs, description=Outputs.__doc__)
+    sionna: Annotated[Sionna, Section] = Field(default_factory=Sionna, description=Sionna.__doc__)
+    po: Annotated[Po, Section] = Field(default_factory=Po, description=Po.__doc__)
+    cases: Annotated[Optional[list[Case]], BeforeValidator(_cases)] = Field(
+        None, description="cases of the run (default: one case 'all' with motion.dofs)")
 
     @model_validator(mode="after")
     def _cross(self):
@@ -465,18 +542,11 @@ class Scenario(_Section):
                   "neither to use ITU-R P.527 sea water")
         if s.spectrum != "ittc" and s.tp_s is None and (s.sea_state is None or s.hs_m is not None):
             _fail(f"sea.tp_s: spectrum {s.spectrum!r} needs a peak period, got None")
-        rb = pr.range_bins
-        if isinstance(rb, str) and rb not in RANGE_BIN_MODES:
-            _fail(f"processing.range_bins: must be 'sum', 'incoherent' or a bin index, got {short_repr(rb)}")
-        if isinstance(rb, int) and rb < 0:
-            _fail(f"processing.range_bins: a bin index must be >= 0, got {rb}")
         if pr.spectrogram_hop > pr.spectrogram_length:
             _fail(f"processing.spectrogram_hop: must be <= spectrogram_length ({pr.spectrogram_length}), got "
                   f"{pr.spectrogram_hop}")
         if pr.spectrogram_nfft is not None and pr.spectrogram_nfft < pr.spectrogram_length:
             _fail(f"processing.spectrogram_nfft: must be >= spectrogram_length, got {pr.spectrogram_nfft}")
-        if self.geometry.aspect_deg is not None and "course_deg" in self.geometry.model_fields_set:
-            _fail("geometry: give geometry.course_deg (aspect_deg is its deprecated name), not both")
         names = set()
         for i, c in enumerate(self.cases or []):
             if c.name in names:
@@ -504,9 +574,8 @@ class Scenario(_Section):
 
     @property
     def course_deg(self):
-        """The ship course [deg] (geometry.course_deg, or its deprecated name aspect_deg)."""
-        g = self.geometry
-        return g.aspect_deg if g.aspect_deg is not None else g.course_deg
+        """The ship course [deg] (geometry.course_deg; a deprecated geometry.aspect_deg is read into it)."""
+        return self.geometry.course_deg
 
     @property
     def run_cases(self):
@@ -519,7 +588,6 @@ class Scenario(_Section):
         """Plain nested dict of every key (defaults filled in; cases resolved)."""
         d = self.model_dump(mode="python")
         d["cases"] = [{"name": n, "dofs": list(ds)} for n, ds in self.run_cases]
-        d["geometry"]["course_deg"], d["geometry"]["aspect_deg"] = self.course_deg, None
         return d
 
     def override(self, changes=None, **kw):
@@ -539,6 +607,14 @@ class Scenario(_Section):
                 tgt[keys[-1]] = {**tgt[keys[-1]], **value}
             else:
                 tgt[keys[-1]] = value
+            # a key set under either name replaces the other (geometry.course_deg and its deprecated aspect_deg)
+            leaves = {f"{path}.{k}" for k in value} if isinstance(value, dict) else {path}
+            for leaf in leaves:
+                other = _RENAMED.get(leaf)
+                if other is not None and other not in leaves:
+                    sect, key = other.rsplit(".", 1)
+                    if isinstance(d.get(sect), dict):
+                        d[sect].pop(key, None)
         return validate(d, source=self.source)
 
     @property
@@ -557,43 +633,121 @@ def _loc_path(loc):
     return s
 
 
-def _known(loc):
-    model = Scenario
-    for part in loc[:-1]:
-        if isinstance(part, int):
-            continue
-        if part == "cases":
-            model = Case
-            continue
-        f = model.model_fields.get(part)
-        ann = getattr(f, "annotation", None)
-        if isinstance(ann, type) and issubclass(ann, BaseModel):
-            model = ann
-    return sorted(model.model_fields)
+def _core(tp):
+    """``tp`` without its Annotated and Optional wrappers."""
+    while True:
+        origin = typing.get_origin(tp)
+        if origin is Annotated:
+            tp = typing.get_args(tp)[0]
+        elif origin is Union and type(None) in typing.get_args(tp) and len(typing.get_args(tp)) == 2:
+            tp = next(a for a in typing.get_args(tp) if a is not type(None))
+        else:
+            return tp
 
 
-def format_error(err: ValidationError):
-    """One line from a pydantic ValidationError: the first error, as ``key.path: message``."""
+def _lookup(model, loc):
+    """(FieldInfo or None, type) of the key at ``loc`` below ``model`` (list items and mapping values followed);
+    (None, None) when ``loc`` leaves the models."""
+    field, tp = None, model
+    for part in loc:
+        core = _core(tp)
+        origin = typing.get_origin(core)
+        if isinstance(part, int) and origin is list:
+            field, tp = None, typing.get_args(core)[0]
+        elif origin is dict:
+            field, tp = None, typing.get_args(core)[1]
+        elif isinstance(core, type) and issubclass(core, BaseModel) and part in core.model_fields:
+            field = core.model_fields[part]
+            tp = field.annotation
+        else:
+            return None, None
+    return field, tp
+
+
+def _known(model, loc):
+    """The keys of the mapping that holds ``loc`` (sorted, unless its model sets ``KNOWN_IN_ORDER``)."""
+    core = _core(_lookup(model, loc[:-1])[1])
+    if not (isinstance(core, type) and issubclass(core, BaseModel)):
+        return []
+    names = list(core.model_fields)
+    return names if getattr(core, "KNOWN_IN_ORDER", False) else sorted(names)
+
+
+def _choices_of(tp):
+    """The allowed values of a Literal type (inside Annotated/Optional/Union), or None."""
+    if typing.get_origin(tp) is Literal:
+        return list(typing.get_args(tp))
+    if typing.get_origin(tp) in (Annotated, Union):
+        for a in typing.get_args(tp):
+            c = _choices_of(a)
+            if c is not None:
+                return c
+    return None
+
+
+def _metadata(field, tp):
+    """Every metadata object of a field: its own and those of the Annotated types it is made of."""
+    out = list(field.metadata) if field is not None else []
+    while tp is not None:
+        origin = typing.get_origin(tp)
+        if origin is Annotated:
+            out += list(tp.__metadata__)
+            tp = typing.get_args(tp)[0]
+        elif origin is Union and type(None) in typing.get_args(tp) and len(typing.get_args(tp)) == 2:
+            tp = next(a for a in typing.get_args(tp) if a is not type(None))
+        else:
+            tp = None
+    return out
+
+
+def _bound_text(typ, meta, ctx):
+    """``must be > 0`` / ``must be in [0, 9]`` from the field's own constraint objects (their values as written)."""
+    for m in meta:
+        if isinstance(m, annotated_types.Interval) and m.ge is not None and m.le is not None and \
+                typ in ("greater_than_equal", "less_than_equal"):
+            return f"must be in [{m.ge}, {m.le}]"
+    kinds = {"greater_than": (annotated_types.Gt, "gt", ">"), "greater_than_equal": (annotated_types.Ge, "ge", ">="),
+             "less_than": (annotated_types.Lt, "lt", "<"), "less_than_equal": (annotated_types.Le, "le", "<=")}
+    cls, attr, op = kinds[typ]
+    for m in meta:
+        if isinstance(m, (cls, annotated_types.Interval)) and getattr(m, attr, None) is not None:
+            return f"must be {op} {getattr(m, attr)}"
+    return f"must be {op} {ctx.get(attr)}"
+
+
+def format_error(err: ValidationError, model=None):
+    """One line from a pydantic ValidationError of ``model`` (default :class:`Scenario`): the first error, as
+    ``key.path: message`` (``radar.prf_hz: must be > 0, got -5``)."""
+    model = Scenario if model is None else model
     e = err.errors(include_url=False)[0]
     loc = tuple(e["loc"])
     typ = e["type"]
     ctx = e.get("ctx") or {}
-    if typ == "shipsim_item":
-        loc = loc + (ctx["index"],)
-        msg = ctx["msg"]
-    elif typ == "shipsim":
+    got = short_repr(e.get("input"))
+    if typ == "shipsim":
+        loc = loc + tuple(ctx.get("at") or ())
         msg = ctx["msg"]
         path = _loc_path(loc)
         if not loc or msg.startswith(path + "."):  # a cross-field rule: the message names its keys
             return msg
     elif typ == "extra_forbidden":
-        msg = f"unknown key (known: {', '.join(_known(loc))})"
+        msg = f"unknown key (known: {', '.join(_known(model, loc))})"
     elif typ in ("model_type", "model_attributes_type", "dict_type"):
-        msg = f"must be a mapping, got {short_repr(e.get('input'))}"
+        msg = f"must be a mapping, got {got}"
     elif typ == "missing":
         msg = "required key is missing"
+    elif typ in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        value = e.get("input")
+        if isinstance(value, str):  # a YAML 1.1 number string: shown as the number it was read as
+            try:
+                value = float(value)
+            except ValueError:
+                pass
+        msg = f"{_bound_text(typ, _metadata(*_lookup(model, loc)), ctx)}, got {short_repr(value)}"
+    elif typ == "literal_error" and _choices_of(_lookup(model, loc)[1]) is not None:
+        msg = f"must be one of {_choices_of(_lookup(model, loc)[1])}, got {got}"
     else:
-        msg = f"{e['msg']}, got {short_repr(e.get('input'))}"
+        msg = f"{e['msg']}, got {got}"
     path = _loc_path(loc)
     return f"{path}: {msg}" if path else msg
 
@@ -658,31 +812,48 @@ def reference_markdown():
              "checks that this file is up to date). Units are in the key names; SI inside the code.", "",
              "| key | type | unit | default | allowed | meaning |", "|---|---|---|---|---|---|"]
 
-    def allowed(spec):
-        if spec["choices"] is not None:
-            return ", ".join(f"`{c}`" for c in _choices(spec))
+    from .backends import registry
+
+    def leaf_type(field, tp):
+        whats = [getattr(m.func, "what", None) for m in _metadata(field, tp) if isinstance(m, BeforeValidator)]
+        whats = [w for w in whats if w]
+        if whats:
+            return whats[-1]
+        return "a mapping" if typing.get_origin(_core(tp)) is dict else "any"
+
+    def allowed(name, field, tp):
+        core = _core(tp)
+        if name == "backend":
+            return ", ".join(f"`{c}`" for c in registry.names(plugins=False)) + " or an installed plug-in"
+        if name == "range_bins":
+            return "`sum`, `incoherent` or a bin index >= 0"
+        if typing.get_origin(core) is list:
+            return "subset of " + ", ".join(_choices_of(typing.get_args(core)[0]))
+        if _choices_of(tp) is not None:
+            return ", ".join(f"`{c}`" for c in _choices_of(tp))
         parts = []
-        if spec["gt"] is not None:
-            parts.append(f"> {spec['gt']}")
-        if spec["ge"] is not None:
-            parts.append(f">= {spec['ge']}")
-        if spec.get("le") is not None:
-            parts.append(f"<= {spec['le']}")
-        if spec["rng"] is not None:
-            parts.append(f"[{spec['rng'][0]}, {spec['rng'][1]}]")
-        if spec.get("item") == "dof":
-            parts.append("subset of " + ", ".join(DOFS))
-        return " ".join(parts) + (" or null" if spec["nullable"] else "")
+        for m in _metadata(field, tp):
+            if isinstance(m, annotated_types.Interval):
+                parts.append(f"[{m.ge}, {m.le}]")
+            elif isinstance(m, annotated_types.Gt):
+                parts.append(f"> {m.gt}")
+            elif isinstance(m, annotated_types.Ge):
+                parts.append(f">= {m.ge}")
+            elif isinstance(m, annotated_types.Le):
+                parts.append(f"<= {m.le}")
+        if typing.get_origin(tp) is Union and type(None) in typing.get_args(tp):
+            parts.append("or null")
+        return " ".join(parts)
 
     def rows(model, prefix):
         for k, f in model.model_fields.items():
-            spec = (f.json_schema_extra or {}).get("shipsim")
-            if spec is None:
+            core = _core(f.annotation)
+            if k == "cases" or (isinstance(core, type) and issubclass(core, BaseModel)):
                 continue
-            d = f.default
+            d = f.get_default(call_default_factory=True)
             dtxt = "null" if d is None else (f"`{d}`" if not isinstance(d, bool) else str(d).lower())
-            lines.append(f"| `{prefix}{k}` | {_tname(spec['kind'], spec['nullable'])} | {unit_of(k)} | {dtxt} | "
-                         f"{allowed(spec)} | {f.description} |")
+            lines.append(f"| `{prefix}{k}` | {leaf_type(f, f.annotation)} | {unit_of(k)} | {dtxt} | "
+                         f"{allowed(k, f, f.annotation)} | {f.description} |")
 
     rows(Scenario, "")
     for name, model in SECTIONS.items():
@@ -698,6 +869,8 @@ def reference_markdown():
               "* `radar.sampling_rate_hz >= radar.bandwidth_hz`; `radar.carrier_hz > radar.bandwidth_hz / 2`.",
               "* `processing.spectrogram_hop <= spectrogram_length <= spectrogram_nfft`.",
               f"* `duration_s * radar.prf_hz` gives 1 to {MAX_PULSES} pulses.",
+              *[f"* `{o}` is the deprecated name of `{n}`: one or the other, not both (a DeprecatedKeyWarning, once "
+                "per process)." for o, n in DEPRECATED_KEYS.items()],
               "* What only the built run knows (the ship inside the radar's blind range, memory and work "
               "estimates, files that cannot be read) is checked by `shipsim validate` too, before any pulse: "
               "see docs/errors.md.", ""]
