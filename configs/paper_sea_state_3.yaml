@@ -1,6 +1,6 @@
 # The paper's simulation (section 4), sea state 3: landing craft (LCU 1610), radar 3 GHz, 100 MHz LFM, PRF 500 Hz.
 # The sea travels along the radar line of sight (as in the paper): the ship's course is 45 deg off the line of sight
-# (aspect_deg), and the waves come from 45 deg on the starboard bow (heading_deg = encounter angle chi), so they
+# (course_deg), and the waves come from 45 deg on the starboard bow (heading_deg = encounter angle chi), so they
 # travel towards the radar (beta_w = course + 180 - chi = 180 deg). Cases: all DOFs, pitch only, roll only
 # (same sea and seed), as in the paper's Figure 5(a)-(c).
 name: paper_sea_state_3
@@ -19,7 +19,7 @@ motion:
   num_frequencies: 200
 geometry:
   range_m: 5000
-  aspect_deg: 45
+  course_deg: 45
 radar:
   carrier_hz: 3.0e9
   bandwidth_hz: 100.0e6

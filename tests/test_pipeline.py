@@ -148,12 +148,61 @@ def test_override_revalidates_and_config_is_immutable():
     assert c3.sea.sea_state is None and c3.override(seed=1).sea.hs_m == 2.0
 
 
-def test_deprecated_aspect_key_is_the_course():
-    a = config.validate({"geometry": {"aspect_deg": 30}})
+def test_deprecated_aspect_key_is_the_course(monkeypatch):
+    import warnings
+
+    monkeypatch.setattr(config, "_warned", set())  # as in a fresh process
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        a = config.validate({"geometry": {"aspect_deg": 30}})
+        config.validate({"geometry": {"aspect_deg": 20}})  # once per process
+    texts = [str(w.message) for w in caught if issubclass(w.category, config.DeprecatedKeyWarning)]
+    assert texts == ["geometry.aspect_deg is deprecated: use geometry.course_deg (same value and meaning)"]
     b = config.validate({"geometry": {"course_deg": 30}})
-    assert a.course_deg == b.course_deg == 30
-    with pytest.raises(ConfigError, match="not both"):
+    assert a.course_deg == b.course_deg == a.geometry.course_deg == 30 and a.geometry.aspect_deg is None
+    assert a.to_dict() == b.to_dict()
+    with pytest.raises(ConfigError, match=r"^geometry: give geometry.course_deg \(aspect_deg is its deprecated "
+                                          r"name\), not both$"):
         config.validate({"geometry": {"aspect_deg": 30, "course_deg": 30}})
+    with pytest.raises(ConfigError, match=r"^geometry.aspect_deg: must be in \[-360, 360\], got 400$"):
+        config.validate({"geometry": {"aspect_deg": 400}})
+    # an override under either name replaces the other
+    assert a.override({"geometry.course_deg": 10}).course_deg == 10
+    assert a.override({"geometry": {"course_deg": 11}}).course_deg == 11
+    assert b.override({"geometry.aspect_deg": 12}).course_deg == 12
+    with pytest.raises(ConfigError, match="not both"):
+        a.override({"geometry": {"aspect_deg": 1, "course_deg": 2}})
+
+
+def test_packaged_configs_use_the_current_key_names():
+    """No packaged example uses a deprecated key (so overriding the new name works on each), and the copies in
+    shipsim/data/configs are the repository's configs/."""
+    import warnings
+
+    from shipsim.resources import example_path
+
+    for p in sorted((ROOT / "configs").glob("*.yaml")):
+        assert (ROOT / "shipsim" / "data" / "configs" / p.name).read_bytes() == p.read_bytes(), p.name
+        if p.name.startswith("sweep_"):
+            continue
+        text = p.read_text()
+        for old in config.DEPRECATED_KEYS:
+            assert f" {old.split('.')[-1]}:" not in text, (p.name, old)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", config.DeprecatedKeyWarning)
+            cfg = config.load(example_path(p.stem))
+        assert cfg.override({"geometry.course_deg": 30.0}).course_deg == 30.0
+
+
+def test_backend_options_is_an_open_mapping():
+    assert config.validate({}).backend_options == {}
+    assert config.validate({"backend_options": None}).backend_options == {}
+    opts = {"gain_db": -6, "mode": {"nested": [1, 2]}}
+    assert config.validate({"backend_options": opts}).backend_options == opts
+    with pytest.raises(ConfigError, match=r"^backend_options: must be a mapping of option names to values, got 5$"):
+        config.validate({"backend_options": 5})
+    with pytest.raises(ConfigError, match=r"^backend_options: an option name must be a string, got 3$"):
+        config.validate({"backend_options": {3: 1}})
 
 
 def test_configuration_reference_is_up_to_date():

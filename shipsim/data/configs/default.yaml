@@ -13,7 +13,7 @@ ship:
   speed_kn: 5
 geometry:
   range_m: 5000
-  aspect_deg: 45
+  course_deg: 45
 cases:
   - {name: all, dofs: [heave, roll, pitch, yaw]}
   - {name: pitch, dofs: [pitch]}

@@ -16,7 +16,7 @@ ship:
   speed_kn: 5
 geometry:
   range_m: 5000
-  aspect_deg: 45
+  course_deg: 45
 processing:
   spectrogram_length: 64
   spectrogram_hop: 8

@@ -21,7 +21,7 @@ motion:
   num_frequencies: 200
 geometry:
   range_m: 5000
-  aspect_deg: 45
+  course_deg: 45
 radar:
   carrier_hz: 3.0e9
   bandwidth_hz: 100.0e6
