@@ -44,12 +44,12 @@ def _check_space(out, nbytes):
                            f"{free / 2**30:.1f} GiB free")
 
 
-def _outputs(cfg, out):
+def _outputs(plan, out):
     from .plotting import figure_files
 
-    files = {"result": out / f"{cfg.name}.nc"}
-    if cfg.outputs.figures:
-        files.update(figure_files(cfg.name, out))
+    files = {"result": out / f"{plan.name}.nc"}
+    if plan.products.figures:
+        files.update(figure_files(plan.name, out))
     return files
 
 
@@ -103,37 +103,37 @@ def cmd_run(args):
 
     cfg = _load(args.scenario)
     out = _check_out(args.out)
-    files = _outputs(cfg, out)
-    for p in files.values():  # refuse before any work, so nothing is lost or half-done
-        io.check_writable(p, args.overwrite)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         p = build.plan(cfg, streamed=True)  # every check of the run, before any output folder is made
+        files = _outputs(p, out)
+        for f in files.values():  # refuse before any pulse, so nothing is lost or half-done
+            io.check_writable(f, args.overwrite)
         _check_space(out, p.estimates["file_bytes"])
-        bar = _Bar(cfg.name, not args.quiet and (sys.stderr.isatty() or args.progress))
+        bar = _Bar(p.name, not args.quiet and (sys.stderr.isatty() or args.progress))
         out.mkdir(parents=True, exist_ok=True)
         try:
             # echoes stream into the result file block by block: memory stays bounded for any record length
             with io.ResultWriter(files["result"], overwrite=args.overwrite) as sink:
-                res = run(cfg, progress=bar, plan=p, sink=sink)
+                res = run(None, progress=bar, plan=p, sink=sink)
         finally:
             bar.close()
-        if cfg.outputs.figures:
+        if p.products.figures:
             from . import plotting
 
             with io.ResultView(files["result"]) as ds:  # reads only what the figures draw
                 plotting.all_figures(ds, out, overwrite=args.overwrite, spectrum=res.spectrum, rao=res.rao)
     _show_warnings(caught)
-    print(f"shipsim: {cfg.name}: {res.info['num_pulses']} pulses x {res.info['num_range_bins']} range bins, "
-          f"{res.info['num_scatterers']} scatterers, backend {cfg.backend}, "
+    print(f"shipsim: {p.name}: {res.info['num_pulses']} pulses x {res.info['num_range_bins']} range bins, "
+          f"{res.info['num_scatterers']} scatterers, backend {p.backend.name}, "
           f"{res.info['timing_s']['total']:.2f} s; reference SNR {res.info['snr_reference_db']:.1f} dB")
     for c in res.cases:
         m = c.metrics
         print(f"  case {c.name:<8} micro-Doppler extent {m['extent_hz']:7.2f} Hz  rms {m['rms_hz']:6.2f} Hz  "
               f"spectrogram -20 dB spread {m['spectrogram_extent_20db_hz']:6.2f} Hz  "
               f"roll std {math.degrees(m['std_roll']):.2f} deg  pitch std {math.degrees(m['std_pitch']):.2f} deg")
-    for _k, p in files.items():
-        print(f"  wrote {p}")
+    for f in files.values():
+        print(f"  wrote {f}")
     return 0
 
 
@@ -146,8 +146,8 @@ def cmd_validate(args):
         p = build.plan(cfg, streamed=True)  # the same checks as a run, before its first pulse
     _show_warnings(caught)
     gib = p.estimates["memory_bytes"] / 2**30
-    print(f"shipsim: {args.scenario}: valid ({cfg.name}, backend {cfg.backend}, {p.num_pulses} pulses x "
-          f"{p.window.num_bins} range bins, cases {[c[0] for c in p.cases]}, about {gib:.2f} GiB)")
+    print(f"shipsim: {args.scenario}: valid ({p.name}, backend {p.backend.name}, {p.num_pulses} pulses x "
+          f"{p.window.num_bins} range bins, cases {p.case_names}, about {gib:.2f} GiB)")
     return 0
 
 
@@ -185,6 +185,21 @@ def cmd_config(args):
         import yaml
 
         print(yaml.safe_dump(config.defaults(), sort_keys=False), end="")
+    return 0
+
+
+def cmd_backends(args):
+    """List the propagation backends: name, origin, whether it can run here (its required modules), and what
+    it does."""
+    from .backends import registry
+
+    rows = registry.describe()
+    w = max(len(r["name"]) for r in rows)
+    for r in rows:
+        state = "available" if r["available"] else f"not available ({r['why']})"
+        print(f"{r['name']:<{w}}  {r['origin']}, {state}")
+        if r["description"]:
+            print(f"{'':<{w}}  {r['description']}")
     return 0
 
 
@@ -353,6 +368,9 @@ def build_parser():
     g.add_argument("--example", default=None, help="print a packaged example scenario by name")
     g.add_argument("--list", action="store_true", help="list the packaged example scenarios")
     c.set_defaults(func=cmd_config)
+    bk = sub.add_parser("backends", help="list the propagation backends (built-in and installed plug-ins) and "
+                                         "whether each can run here")
+    bk.set_defaults(func=cmd_backends)
     b = sub.add_parser("bench", help="benchmarks (see docs/benchmarks.md)")
     b.add_argument("which", nargs="?", default="all", choices=["all", "motion", "radar", "accuracy", "rt",
                                                                "startup", "po", "sweep", "clutter"])

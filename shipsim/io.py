@@ -61,18 +61,19 @@ def _stored(name, arr):
 
 def result_attrs(result):
     """Global attributes of a result file: title, software, seed, backend, the resolved config (JSON), radar."""
-    cfg = result.config
-    cd = cfg.to_dict() if hasattr(cfg, "to_dict") else {k: v for k, v in cfg.items() if not k.startswith("_")}
+    p = result.plan
     return {
-        "title": f"shipsim run {cd['name']}",
+        "title": f"shipsim run {p.name}",
         "software": f"shipsim {__version__}",
         "conventions_doc": "docs/conventions.md",
-        "seed": int(cd["seed"]),
-        "backend": cd["backend"],
-        "resolved_config_json": json.dumps(cd, sort_keys=True),
+        "seed": int(p.seed),
+        "backend": p.backend.name,
+        "resolved_config_json": p.provenance,
         "snr_reference_db": result.info["snr_reference_db"],
         "carrier_hz": result.radar.carrier, "prf_hz": result.radar.prf, "wavelength_m": result.radar.wavelength,
-        "motion_compensated": int(bool(cd["processing"]["motion_compensation"])),
+        "motion_compensated": int(p.switches.motion_compensation),
+        "ship_speed_m_s": float(p.motion.speed), "encounter_angle_rad": float(p.motion.chi),
+        "course_rad": float(p.course),
         "aliasing_warnings": json.dumps(result.info["aliasing"]),
         # sea clutter of the ship's cell (sigma0, area, SCR, CNR), only with sea.clutter on
         **({"clutter_json": json.dumps(result.info["clutter"], sort_keys=True)} if "clutter" in result.info else {}),

@@ -224,27 +224,28 @@ def all_figures(ds, out, overwrite=False, spectrum=None, rao=None):
     ``overwrite`` is False, before any is drawn)."""
     from pathlib import Path
 
-    from .constants import KNOT
-
     cfg = _config(ds)
     files = figure_files(cfg["name"], Path(out))
-    if spectrum is None or rao is None:
-        spectrum, rao = _sea_inputs(cfg)
+    spec_s, rao_s, speed, chi = _sea_inputs(cfg, ds.attrs, need=spectrum is None or rao is None)
+    spectrum = spectrum if spectrum is not None else spec_s
+    rao = rao if rao is not None else rao_s
 
     def sea():
-        sea_figure(spectrum, cfg["ship"]["speed_kn"] * KNOT, math.radians(cfg["sea"]["heading_deg"]), rao,
-                   files["sea"], overwrite)
+        sea_figure(spectrum, speed, chi, rao, files["sea"], overwrite)
 
     return _draw(ds, files, overwrite, sea)
 
 
-def _sea_inputs(cfg):
-    """(spectrum, RAOs) of a stored resolved config (the sea figure's inputs)."""
-    from .config import validate
-    from .pipeline.build import build_ship, build_spectrum
+def _sea_inputs(cfg, attrs, need=True):
+    """(spectrum, RAOs, ship speed [m/s], encounter angle [rad]) of a result: the speed and angle from the file's
+    SI attributes (``ship_speed_m_s``, ``encounter_angle_rad``), the spectrum and RAOs rebuilt from its stored
+    resolved config when ``need`` (:func:`shipsim.pipeline.build.sea_inputs`; else None)."""
+    if need or "ship_speed_m_s" not in attrs or "encounter_angle_rad" not in attrs:
+        from .pipeline.build import sea_inputs
 
-    sc = validate({k: v for k, v in cfg.items() if k not in ("cases",)})
-    return build_spectrum(sc.sea), build_ship(sc.ship, sc.scene)[1]
+        spectrum, rao, speed, chi = sea_inputs(cfg)
+        return (spectrum, rao, speed, chi) if need else (None, None, speed, chi)
+    return None, None, float(attrs["ship_speed_m_s"]), float(attrs["encounter_angle_rad"])
 
 
 def _draw(ds, files, overwrite, sea):

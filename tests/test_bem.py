@@ -410,8 +410,8 @@ def test_default_run_uses_the_packaged_table_without_capytaine():
     """ship.rao defaults to bem; the default hull and particulars read the packaged table: no solve, no
     Capytaine import (a fresh process, so nothing else has imported it)."""
     code = ("import sys; from shipsim import config; from shipsim.pipeline.build import plan; "
-            "from shipsim.resources import example_path; p = plan(config.load(example_path('default'))); "
-            "print(p.cfg.ship.rao, type(p.rao).__name__, p.rao.source.endswith('lcu1610_bem.csv'), "
+            "from shipsim.resources import example_path; cfg = config.load(example_path('default')); p = plan(cfg); "
+            "print(cfg.ship.rao, type(p.rao).__name__, p.rao.source.endswith('lcu1610_bem.csv'), "
             "'capytaine' in sys.modules)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO)
     assert r.returncode == 0, r.stderr

@@ -167,7 +167,7 @@ def _source(seconds=4.0, raw=False, **sea):
 
     p = _plan(duration_s=seconds, sea=sea)
     model = build.build_motion(p)
-    src = ClutterSource(p.clutter, model, p.streams["clutter"], p.radar, raw_iq=raw)
+    src = ClutterSource(p.clutter, model, build.streams(p.seed)["clutter"], p.radar, raw_iq=raw)
     return p, src
 
 
@@ -392,8 +392,8 @@ def test_rough_sea_multipath_in_the_image_method(model):
     two = ScattererSet(pos[0] - np.array([5000.0, 0, 0]), np.array([1.0, 2.0]), ["a", "b"])
     blk = PoseBlock(np.zeros(1), pos, np.zeros_like(pos), np.array([[5000.0, 0, 0]]), np.zeros((1, 3)),
                     np.eye(3)[None])
-    ca = dataclasses.replace(flat.backend_context, scatterers=two)
-    cb = dataclasses.replace(rgh.backend_context, scatterers=two)
+    ca = dataclasses.replace(flat.backend.context, scatterers=two)
+    cb = dataclasses.replace(rgh.backend.context, scatterers=two)
     pa = apply_rules(ImageMethodBackend(ca).paths(blk), blk, two, flat.radar.position, flat.sea)
     pb = apply_rules(ImageMethodBackend(cb).paths(blk), blk, two, rgh.radar.position, rgh.sea)
     h = flat.radar.position[2]

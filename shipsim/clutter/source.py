@@ -53,16 +53,37 @@ class ClutterCells:
         return slice(lo, lo + nb + 2 * pad)
 
 
-def build_cells(cfg, radar, window, track, scatterers, hs, sea_state):
-    """:class:`ClutterCells` of a run (plain parameters from the builders; warnings outside a model's validity
-    are :class:`shipsim.clutter.reflectivity.ClutterValidityWarning`)."""
-    sea, rc = cfg.sea, cfg.radar
-    earth = cfg.geometry.earth
+@dataclass(frozen=True, kw_only=True)
+class ClutterInputs:
+    """What the clutter model takes from the scenario (built by :func:`shipsim.pipeline.build.build_clutter`):
+    ``model`` ('nrl', 'git', 'hybrid'), ``polarization`` ('V'/'H'), one-way 3 dB beamwidths
+    ``azimuth_beamwidth`` and ``elevation_beamwidth`` [rad], ``earth`` ('flat' or '4/3'), ship ``course`` [rad],
+    wave encounter angle ``chi`` [rad], K ``shape`` [-] (None: the empirical model), texture decorrelation
+    ``texture_time_s`` [s] and ``texture_length_m`` [m], Bragg-line ``velocity_spread_m_s`` [m/s]."""
+
+    model: str
+    polarization: str
+    azimuth_beamwidth: float
+    elevation_beamwidth: float
+    earth: str
+    course: float
+    chi: float
+    shape: float | None
+    texture_time_s: float
+    texture_length_m: float
+    velocity_spread_m_s: float
+
+
+def build_cells(inputs, radar, window, track, scatterers, hs, sea_state):
+    """:class:`ClutterCells` of a run from :class:`ClutterInputs` and plain parameters (``hs`` [m],
+    ``sea_state``); warnings outside a model's validity are
+    :class:`shipsim.clutter.reflectivity.ClutterValidityWarning`."""
+    earth = inputs.earth
     lam = radar.wavelength
     h = float(radar.position[2])
-    pol = rc.polarization
-    az = math.radians(rc.azimuth_beamwidth_deg)
-    el = math.radians(rc.elevation_beamwidth_deg)
+    pol = inputs.polarization
+    az = inputs.azimuth_beamwidth
+    el = inputs.elevation_beamwidth
     table, m, os_ = radar.pulse.response_table
     resp = table[::os_].copy()  # T(q), q = -M..M: the compressed response at integer bin offsets
     half_n = (radar.pulse.num_samples - 1) // 2
@@ -80,17 +101,17 @@ def build_cells(cfg, radar, window, track, scatterers, hs, sea_state):
     bore = geo.depression_angle(h, r_ship, earth)
     elw = geo.two_way_pattern(geo.depression_angle(h, r, earth) - bore, el)
     # wind (= mean wave) direction against the look: the waves of the run travel to beta_w = course + pi - chi
-    beta = math.radians(cfg.course_deg) + math.pi - math.radians(sea.heading_deg)
+    beta = inputs.course + math.pi - inputs.chi
     phi = beta + math.pi  # upwind direction (where the waves come from); the look is along +x
-    s0 = sigma0(sea.clutter, psi, radar.carrier, pol, sea_state, hs, phi=phi)
+    s0 = sigma0(inputs.model, psi, radar.carrier, pol, sea_state, hs, phi=phi)
     area = geo.cell_area(r, psi, sp, az, elw)
     power = radar.received_power(s0 * area, r)
-    if sea.clutter_shape is not None:
-        nu = np.full(n, float(sea.clutter_shape))
+    if inputs.shape is not None:
+        nu = np.full(n, float(inputs.shape))
     else:
         nu = tex.ward_shape(psi, area * np.sum(np.abs(resp) ** 2) / np.abs(resp[m]) ** 2, pol,
                             swell_angle=beta)
-    cells = ClutterCells(sea.clutter, a0, r, psi, s0, area, power, nu, pad, resp)
+    cells = ClutterCells(inputs.model, a0, r, psi, s0, area, power, nu, pad, resp)
     # the ship's cell at t = 0
     k = int(np.argmin(np.abs(r - r_ship)))
     eq = float(np.sum(np.abs(resp) ** 2) / np.abs(resp[m]) ** 2)  # noise-equivalent cell length in bins
@@ -99,7 +120,7 @@ def build_cells(cfg, radar, window, track, scatterers, hs, sea_state):
     rcs = np.asarray(scatterers.rcs, float)
     p_c = float(power[k]) * float(np.sum(np.abs(resp) ** 2))
     cells.summary = {
-        "clutter_model": sea.clutter, "sigma0_db": 10 * math.log10(max(float(s0[k]), 1e-300)),
+        "clutter_model": inputs.model, "sigma0_db": 10 * math.log10(max(float(s0[k]), 1e-300)),
         "grazing_deg": math.degrees(float(psi[k])), "cell_area_m2": a_cell, "clutter_rcs_m2": rcs_c,
         "nu": float(nu[k]), "bragg_hz": float(bragg_frequency(lam, psi[k])),
         "scr_reference_db": 10 * math.log10(float(rcs.max()) / max(rcs_c, 1e-300)),
@@ -107,10 +128,8 @@ def build_cells(cfg, radar, window, track, scatterers, hs, sea_state):
         "cnr_db": 10 * math.log10(max(p_c, 1e-300) / radar.noise_power),
         "sea_state": float(sea_state), "hs_m": float(hs)}
     cells.options = {"r_ship": r_ship, "k_ship": k, "az": az, "earth": earth,
-                     "texture_time_s": float(sea.clutter_texture_time_s),
-                     "texture_length_m": float(sea.clutter_texture_length_m),
-                     "velocity_spread_m_s": float(sea.clutter_velocity_spread_m_s),
-                     "course": math.radians(cfg.course_deg), "p0": p0}
+                     "texture_time_s": inputs.texture_time_s, "texture_length_m": inputs.texture_length_m,
+                     "velocity_spread_m_s": inputs.velocity_spread_m_s, "course": inputs.course, "p0": p0}
     return cells
 
 

@@ -9,16 +9,18 @@ numbers. ``shipsim validate`` runs exactly this, so it refuses what ``shipsim ru
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import os
 import warnings
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..backends.base import BackendContext, SeaSurface
 from ..constants import C0, KNOT
 from ..errors import ConfigError
+from .plan import (BLOCK_PULSES, STREAMS, BackendSpec, CaseSpec, Estimates, MotionSpec, Plan, Products, RangeWindow,
+                   ReferenceTrack, StftGeometry, Switches, stft_parameters, streams)
 
 #: limits of one run (docs/errors.md): bytes held in memory, motion component-samples, spectrogram cells
 LIMITS = {
@@ -28,17 +30,8 @@ LIMITS = {
     "rao_evaluations": 2.0e8,
     "spectrogram_cells": 2.0e8,
 }
-#: pulses per block of path computation and echo synthesis (a fixed property of the run: results do not depend on
-#: the number of threads)
-BLOCK_PULSES = 1000
-#: random streams of a run, spawned in this order from SeedSequence(seed)
-STREAMS = ("motion", "noise", "mesh", "clutter")
-
-
-def streams(seed):
-    """Named, independent random generators from the scenario seed (bit-reproducible)."""
-    ss = np.random.SeedSequence(int(seed))
-    return {name: np.random.Generator(np.random.PCG64(s)) for name, s in zip(STREAMS, ss.spawn(len(STREAMS)))}
+__all__ = ["plan", "build_motion", "build_backend", "BLOCK_PULSES", "STREAMS", "streams", "LIMITS", "Plan",
+           "RangeWindow"]
 
 
 def _as_config_error(key, fn, *a, **k):
@@ -133,7 +126,7 @@ def bem_raos(ship, part, scene=None):
 
     hull = ship.hull_mesh
     if hull is None and scene is not None:
-        from ..rt.backend import scene_files
+        from ..rt.scenefile import scene_files
 
         import filecmp
 
@@ -188,7 +181,7 @@ def build_radar(r):
 def build_sea_surface(sea, carrier, polarization="V", hs=0.0):
     """:class:`SeaSurface` of the ``sea`` section at the carrier [Hz] (``polarization`` of the radar; ``hs`` the
     run's significant wave height [m], for ``sea.roughness``)."""
-    from ..backends.image_method import sea_permittivity
+    from ..sea.water import sea_permittivity
 
     eps = _as_config_error("sea", sea_permittivity, carrier, sea.permittivity, sea.conductivity_s_m,
                            sea.temperature_c, sea.salinity_psu)
@@ -201,48 +194,26 @@ def build_sea_surface(sea, carrier, polarization="V", hs=0.0):
 def build_clutter(cfg, radar, window, track, scat, spectrum):
     """The clutter cells of the run (:func:`shipsim.clutter.source.build_cells`), or None for ``sea.clutter:
     off``; returns (cells, notices): the models' validity warnings as one-line notices."""
-    if cfg.sea.clutter == "off":
+    sea = cfg.sea
+    if sea.clutter == "off":
         return None, []
     from ..clutter.reflectivity import sea_state_of
-    from ..clutter.source import build_cells
+    from ..clutter.source import ClutterInputs, build_cells
 
     hs = float(spectrum.hs)
-    ss = float(cfg.sea.sea_state) if cfg.sea.sea_state is not None else sea_state_of(hs)
+    ss = float(sea.sea_state) if sea.sea_state is not None else sea_state_of(hs)
+    inputs = ClutterInputs(model=sea.clutter, polarization=cfg.radar.polarization,
+                           azimuth_beamwidth=math.radians(cfg.radar.azimuth_beamwidth_deg),
+                           elevation_beamwidth=math.radians(cfg.radar.elevation_beamwidth_deg),
+                           earth=cfg.geometry.earth, course=math.radians(cfg.course_deg),
+                           chi=math.radians(sea.heading_deg), shape=sea.clutter_shape,
+                           texture_time_s=float(sea.clutter_texture_time_s),
+                           texture_length_m=float(sea.clutter_texture_length_m),
+                           velocity_spread_m_s=float(sea.clutter_velocity_spread_m_s))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        cells = _as_config_error("sea.clutter", build_cells, cfg, radar, window, track, scat, hs, ss)
+        cells = _as_config_error("sea.clutter", build_cells, inputs, radar, window, track, scat, hs, ss)
     return cells, [str(w.message) for w in caught]
-
-
-@dataclass(frozen=True)
-class RangeWindow:
-    """The receive window: delay of bin 0 of the first block ``tau0`` [s], ``num_bins``, bin spacing ``spacing``
-    [m] (one-way, = c / (2 fs)); ``shift`` [num_blocks] int: the gate of block b starts ``shift[b]`` bins later
-    (all zero for a fixed window). ``ranges`` [m] [num_bins]: one-way range of each bin of the first block; bin k
-    of pulse p is at ``ranges[k] + offset(p)``."""
-
-    tau0: float
-    num_bins: int
-    spacing: float
-    shift: np.ndarray = field(default_factory=lambda: np.zeros(1, int))
-
-    @property
-    def ranges(self):
-        return self.tau0 * C0 / 2 + np.arange(self.num_bins) * self.spacing
-
-    @property
-    def moving(self):
-        """True when the gate follows the track (some block is shifted)."""
-        return bool(np.any(self.shift != 0))
-
-    def block_tau0(self, b, fs):
-        """Delay of bin 0 in block ``b`` [s]; ``fs`` the sampling rate [Hz] (one bin = 1 / fs)."""
-        return self.tau0 + int(self.shift[min(b, self.shift.size - 1)]) / fs
-
-    def offsets(self, npulses, block):
-        """Range offset of the gate on every pulse [m] [npulses] (blocks of ``block`` pulses)."""
-        b = np.minimum(np.arange(npulses) // block, self.shift.size - 1)
-        return self.shift[b] * self.spacing
 
 
 def receive_window(cfg, track, radar, scat, t, block=None):
@@ -267,7 +238,7 @@ def receive_window(cfg, track, radar, scat, t, block=None):
     else:
         lo, hi = r.min() - reach - margin, r.max() + reach + margin
     lo = max(lo, blind)
-    fixed = RangeWindow(2 * lo / C0, int(math.ceil((hi - lo) / sp)) + 1, sp)
+    fixed = RangeWindow(tau0=2 * lo / C0, num_bins=int(math.ceil((hi - lo) / sp)) + 1, spacing=sp)
     mode = cfg.radar.range_gate
     if cfg.radar.range_window_m is not None or mode == "fixed":
         return fixed
@@ -285,52 +256,15 @@ def receive_window(cfg, track, radar, scat, t, block=None):
     nb = int(math.ceil(float(np.max(hi_b - start)) / sp)) + 1
     if mode == "auto" and 2 * nb >= fixed.num_bins:
         return fixed
-    return RangeWindow(2 * lo_b[0] / C0, nb, sp, shift)
-
-
-@dataclass
-class Plan:
-    """What :func:`plan` built: the run's cheap objects, its cases and its estimates (``estimates``: dict of
-    bytes and counts; ``limits``: :data:`LIMITS`)."""
-
-    cfg: object
-    radar: object
-    spectrum: object
-    particulars: object
-    rao: object
-    scatterers: object
-    track: object
-    t: np.ndarray
-    window: RangeWindow
-    cases: list
-    sea: SeaSurface
-    streams: dict
-    backend_context: BackendContext
-    estimates: dict = field(default_factory=dict)
-    notices: list = field(default_factory=list)
-    #: the clutter cells (:class:`shipsim.clutter.source.ClutterCells`), or None with sea.clutter: off
-    clutter: object = None
-
-    @property
-    def num_pulses(self):
-        return self.t.size
-
-    @property
-    def dofs(self):
-        """Union of the cases' DOFs, in DOFS order."""
-        from ..choices import DOFS
-
-        return tuple(d for d in DOFS if any(d in c[1] for c in self.cases))
+    return RangeWindow(tau0=2 * lo_b[0] / C0, num_bins=nb, spacing=sp, shift=shift)
 
 
 def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections, streamed=False):
     """Work and memory of a run [bytes, counts] (docs/errors.md). ``streamed``: the echoes, raw IQ and
     per-scatterer Doppler go to a result file block by block (``shipsim run``), so only a block of them is held
     (all echoes still, for the incoherent spectrogram)."""
-    from .process import stft_parameters
-
     pr = cfg.processing
-    length, hop, nfft = stft_parameters(pr, npulses)
+    length, hop, nfft = stft_parameters(pr.spectrogram_length, pr.spectrogram_hop, pr.spectrogram_nfft, npulses)
     frames = max(1, (npulses - length) // hop + 1)
     ncomp = cfg.motion.num_frequencies * ndirections
     held = min(npulses, BLOCK_PULSES) if streamed else npulses  # pulses of echoes held per case
@@ -386,21 +320,80 @@ def check_limits(est, npulses, nb, nscat, ncases):
 
 
 
+def reference_track(radar, track, t):
+    """:class:`ReferenceTrack` of the mean-track reference point: two-way length [m] [P] and bulk Doppler [Hz]
+    [P] at the pulse times ``t`` [s] [P]."""
+    rp = np.asarray(radar.position)
+    mp = track.mean_position(t)
+    ref_len = 2 * np.linalg.norm(mp - rp[None, :], axis=1)
+    u_ref = (mp - rp[None, :]) / (ref_len[:, None] / 2)
+    f_bulk = -(2 / radar.wavelength) * (u_ref @ track.velocity)
+    return ReferenceTrack(two_way_length=ref_len, bulk_doppler=f_bulk)
+
+
+def stft_geometry(proc, npulses, prf):
+    """:class:`StftGeometry` of the ``processing`` section for a record of ``npulses`` at ``prf`` [Hz]."""
+    from ..radar.processing import spectrogram_axes
+
+    length, hop, nfft = stft_parameters(proc.spectrogram_length, proc.spectrogram_hop, proc.spectrogram_nfft,
+                                        npulses)
+    doppler, frames = spectrogram_axes(npulses, prf, proc.spectrogram_window, length, hop, nfft)
+    return StftGeometry(window=proc.spectrogram_window, length=length, hop=hop, nfft=nfft, doppler=doppler,
+                        frames=frames)
+
+
+def backend_spec(cfg, ctx_kw):
+    """:class:`BackendSpec` of the scenario's ``backend``: its class from the registry, its options validated
+    by the class's ``options_model`` (the scenario section of its name for a built-in, ``backend_options`` for a
+    plug-in) and its plan-time :meth:`~shipsim.backends.base.Backend.check` run (warnings -> notices). Returns
+    (spec, notices)."""
+    from pydantic import ValidationError
+
+    from ..backends import registry
+
+    cls = _as_config_error("backend", registry.get, cfg.backend)
+    user = dict(getattr(cfg, "backend_options", None) or {})
+    section = cfg.backend if cfg.backend in type(cfg).model_fields else None
+    if section is not None:  # a built-in's options: its own, already validated, scenario section
+        if user:
+            raise ConfigError(f"backend_options: the {cfg.backend} backend takes its options from the "
+                              f"'{cfg.backend}:' section, got {sorted(user)}")
+        options = getattr(cfg, section)
+    elif cls.options_model is None:
+        if user:
+            raise ConfigError(f"backend_options: the {cfg.backend} backend takes no options, got {sorted(user)}")
+        options = None
+    else:
+        from ..config import format_error
+
+        try:
+            options = cls.options_model.model_validate(user)
+        except ValidationError as e:
+            raise ConfigError(f"backend_options.{format_error(e)}") from None
+    ctx = BackendContext(options=options, **ctx_kw)
+    with warnings.catch_warnings(record=True) as caught:  # a backend's warnings are the run's notices
+        warnings.simplefilter("always")
+        cls.check(ctx)
+    return BackendSpec(name=cfg.backend, cls=cls, context=ctx), [str(w.message) for w in caught]
+
+
 def plan(cfg, streamed=False):
     """Build the cheap objects of a run and check its limits (see the module docstring); ``streamed``: the run
-    writes its echoes to a result file as it goes (``shipsim run``; see :func:`estimate`). Returns :class:`Plan`."""
+    writes its echoes to a result file as it goes (``shipsim run``; see :func:`estimate`). Returns the typed
+    :class:`~shipsim.pipeline.plan.Plan`."""
     from ..sea.spreading import direction_bins
     from ..ship.kinematics import ShipTrack
 
-    rngs = streams(cfg.seed)
+    rngs = streams(cfg.seed)  # the plan uses only the mesh stream; the run makes its own set
     radar = build_radar(cfg.radar)
     spectrum = build_spectrum(cfg.sea)
     if cfg.ship.hull_mesh is not None and not os.path.isfile(cfg.ship.hull_mesh):
         raise ConfigError(f"ship.hull_mesh: {cfg.ship.hull_mesh}: file not found")
     part, rao = build_ship(cfg.ship, cfg.scene)
     notices = []
+    speed = cfg.ship.speed_kn * KNOT
     table_speeds = getattr(rao, "speed", None)
-    if table_speeds is not None and cfg.ship.speed_kn * KNOT > float(np.max(table_speeds)) * (1 + 1e-9):
+    if table_speeds is not None and speed > float(np.max(table_speeds)) * (1 + 1e-9):
         notices.append(f"ship.speed_kn: {cfg.ship.speed_kn:g} kn is above the fastest speed of the RAO table "
                        f"({float(np.max(table_speeds)) / KNOT:.3g} kn); its RAOs are held at that speed")
     with warnings.catch_warnings(record=True) as caught:
@@ -409,57 +402,71 @@ def plan(cfg, streamed=False):
     notices += [str(w.message) for w in caught]  # e.g. the loaders' SubmergedScatterersWarning
     if cfg.scene is not None and not os.path.isfile(cfg.scene):
         raise ConfigError(f"scene: {cfg.scene}: scene file not found")
-    speed = cfg.ship.speed_kn * KNOT
-    course = math.radians(cfg.course_deg)
-    track = ShipTrack((float(cfg.geometry.range_m), 0.0, 0.0), course, speed)
+    track = ShipTrack((float(cfg.geometry.range_m), 0.0, 0.0), math.radians(cfg.course_deg), speed)
     npulses = cfg.num_pulses
     t = np.arange(npulses) / radar.prf
     window = receive_window(cfg, track, radar, scat, t)
-    rb = cfg.processing.range_bins
+    pr = cfg.processing
+    rb = pr.range_bins
     if isinstance(rb, int) and not (0 <= rb < window.num_bins):
         raise ConfigError(f"processing.range_bins: bin {rb} outside the window of {window.num_bins} bins")
-    cases = cfg.run_cases
-    ndir = direction_bins(math.radians(cfg.sea.heading_deg), cfg.sea.spreading, cfg.sea.spreading_s,
-                          cfg.sea.num_directions)[0].size
+    cases = tuple(CaseSpec(name=n, dofs=tuple(d)) for n, d in cfg.run_cases)
+    chi = math.radians(cfg.sea.heading_deg)
+    ndir = direction_bins(chi, cfg.sea.spreading, cfg.sea.spreading_s, cfg.sea.num_directions)[0].size
     est = estimate(cfg, npulses, window.num_bins, len(scat), len(cases), radar.pulse.num_samples, ndir, streamed)
     check_limits(est, npulses, window.num_bins, len(scat), len(cases))
     sea = build_sea_surface(cfg.sea, radar.carrier, cfg.radar.polarization, getattr(spectrum, "hs", 0.0))
     clutter, clutter_notes = build_clutter(cfg, radar, window, track, scat, spectrum)
     notices += clutter_notes
-    ctx = BackendContext(radar=radar, scatterers=scat, sea=sea, scene=cfg.scene, hull_mesh=cfg.ship.hull_mesh,
-                         options=getattr(cfg, cfg.backend, None), particulars=part)
-    from ..backends import registry
+    backend, backend_notes = backend_spec(cfg, dict(radar=radar, scatterers=scat, sea=sea, scene=cfg.scene,
+                                                    hull_mesh=cfg.ship.hull_mesh, particulars=part))
+    notices += backend_notes
+    rao_label = {"table": f"ship.rao_table ({cfg.ship.rao_table})", "bem": "ship.rao (BEM RAOs)"}.get(
+        cfg.ship.rao, "ship (closed-form RAOs)")
+    motion = MotionSpec(speed=speed, chi=chi, num_frequencies=cfg.motion.num_frequencies,
+                        spreading=cfg.sea.spreading, spreading_s=float(cfg.sea.spreading_s),
+                        num_directions=cfg.sea.num_directions, rao_label=rao_label)
+    out = cfg.outputs
+    return Plan(name=cfg.name or "scenario", seed=int(cfg.seed), description=cfg.description,
+                provenance=json.dumps(cfg.to_dict(), sort_keys=True), radar=radar, spectrum=spectrum,
+                particulars=part, rao=rao, scatterers=scat, track=track, sea=sea, t=t, block_pulses=BLOCK_PULSES,
+                window=window, reference=reference_track(radar, track, t),
+                stft=stft_geometry(pr, npulses, radar.prf), cases=cases, motion=motion,
+                products=Products(raw_iq=bool(out.raw_iq), range_doppler=bool(out.range_doppler),
+                                  figures=bool(out.figures), cpi_pulses=int(pr.cpi_pulses), range_bins=rb),
+                switches=Switches(motion_compensation=bool(pr.motion_compensation), noise=bool(cfg.radar.noise)),
+                backend=backend, estimates=Estimates(values=est, limits=dict(LIMITS)), notices=tuple(notices),
+                clutter=clutter)
 
-    cls = _as_config_error("backend", registry.get, cfg.backend)
-    with warnings.catch_warnings(record=True) as caught:  # a backend's warnings are the run's notices
-        warnings.simplefilter("always")
-        cls.check(ctx)
-    notices += [str(w.message) for w in caught]
-    return Plan(cfg, radar, spectrum, part, rao, scat, track, t, window, cases, sea, rngs, ctx, est, notices,
-                clutter)
 
-
-def build_motion(p):
+def build_motion(p, rng=None):
     """The frozen random sea seen by the ship: :class:`shipsim.motion.synthesis.MotionModel` for every DOF any
-    case uses (one model; each case enables its own DOFs)."""
+    case uses (one model; each case enables its own DOFs). ``rng``: the run's ``motion`` stream (default: a
+    fresh one from the plan's seed)."""
     from ..motion.synthesis import synthesize_motion
 
-    cfg = p.cfg
-    model = _as_config_error("motion", synthesize_motion, p.spectrum, p.rao, cfg.ship.speed_kn * KNOT,
-                            math.radians(cfg.sea.heading_deg), dofs=p.dofs,
-                            num_frequencies=cfg.motion.num_frequencies, spreading=cfg.sea.spreading,
-                            spreading_s=cfg.sea.spreading_s, num_directions=cfg.sea.num_directions,
-                            rng=p.streams["motion"])
+    m = p.motion
+    rng = rng if rng is not None else streams(p.seed)["motion"]
+    model = _as_config_error("motion", synthesize_motion, p.spectrum, p.rao, m.speed, m.chi, dofs=p.dofs,
+                             num_frequencies=m.num_frequencies, spreading=m.spreading, spreading_s=m.spreading_s,
+                             num_directions=m.num_directions, rng=rng)
     if not (np.all(np.isfinite(model.coef)) and np.all(np.isfinite(model.omega_e))):
-        src = {"table": f"ship.rao_table ({cfg.ship.rao_table})", "bem": "ship.rao (BEM RAOs)"}.get(
-            cfg.ship.rao, "ship (closed-form RAOs)")
-        raise ConfigError(f"{src}: the motion model is not finite for this sea (sea.hs_m / sea.sea_state, "
+        raise ConfigError(f"{m.rao_label}: the motion model is not finite for this sea (sea.hs_m / sea.sea_state, "
                           f"sea.spreading_s): check the RAO amplitudes and the sea")
     return model
 
 
 def build_backend(p):
-    """The run's backend, built once (the registry's class, from the plan's :class:`BackendContext`)."""
-    from ..backends import registry
+    """The run's backend, built once (the registry's class, from the plan's
+    :class:`~shipsim.backends.base.BackendContext`)."""
+    return p.backend.build()
 
-    return registry.get(p.cfg.backend)(p.backend_context)
+
+def sea_inputs(resolved):
+    """The sea figure's inputs from a stored resolved scenario (a dict, as in a result file's provenance):
+    (spectrum, RAOs, ship speed [m/s], encounter angle chi [rad])."""
+    from ..config import validate
+
+    sc = validate({k: v for k, v in resolved.items() if k not in ("cases",)})
+    return (build_spectrum(sc.sea), build_ship(sc.ship, sc.scene)[1], sc.ship.speed_kn * KNOT,
+            math.radians(sc.sea.heading_deg))

@@ -1,7 +1,8 @@
 """Process stage: a case's echoes -> products (spectrogram, range-Doppler map, metrics).
 
-Each product is a function of the case's slow-time data and the run's parameters; :data:`PRODUCTS` lists them in
-the order they run, so a new product (ISAR image, cadence-velocity diagram) is one function added here.
+Each product is a function ``fn(plan, case)`` of the typed plan (:class:`shipsim.pipeline.plan.Plan`) and the
+case's accumulated data (:class:`shipsim.pipeline.run.CaseState`); :data:`PRODUCTS` lists them in the order they
+run, so a new product (ISAR image, cadence-velocity diagram) is one function added here.
 """
 
 from __future__ import annotations
@@ -13,46 +14,36 @@ import numpy as np
 from ..choices import DOFS
 
 
-def stft_parameters(proc, npulses):
-    """(length, hop, nfft) of the spectrogram, clipped to a short record."""
-    length = min(proc.spectrogram_length, npulses)
-    hop = min(proc.spectrogram_hop, length)
-    nfft = max(proc.spectrogram_nfft or length, length)
-    return length, hop, nfft
-
-
 def spectrogram_product(p, case):
     """Micro-Doppler spectrogram of the case (:func:`shipsim.radar.processing.spectrogram`)."""
     from ..radar.processing import spectrogram
 
-    proc = p.cfg.processing
-    length, hop, nfft = stft_parameters(proc, p.num_pulses)
-    rb = proc.range_bins
-    if rb == "incoherent":
-        return spectrogram(None, p.radar.prf, proc.spectrogram_window, length, hop, nfft, incoherent=case["echo"])
-    return spectrogram(case["slow_time"], p.radar.prf, proc.spectrogram_window, length, hop, nfft)
+    g = p.stft
+    if p.products.range_bins == "incoherent":
+        return spectrogram(None, p.radar.prf, g.window, g.length, g.hop, g.nfft, incoherent=case.echo)
+    return spectrogram(case.slow_time, p.radar.prf, g.window, g.length, g.hop, g.nfft)
 
 
 def range_doppler_product(p, case):
     """Range-Doppler map of the first coherent interval, or None."""
     from ..radar.processing import range_doppler
 
-    if not p.cfg.outputs.range_doppler or p.num_pulses < 2:
+    if not p.products.range_doppler or p.num_pulses < 2:
         return None
-    return range_doppler(case["first_cpi"], p.radar.prf)
+    return range_doppler(case.first_cpi, p.radar.prf)
 
 
 def metrics_product(p, case):
     """Micro-Doppler measures (analytic and from the spectrogram) and the motion's standard deviations."""
     from ..radar import processing
 
-    met = case["stats"].result()  # processing.doppler_metrics, accumulated block by block
-    sg = case["spectrogram"]
+    met = case.stats.result()  # processing.doppler_metrics, accumulated block by block
+    sg = case.products["spectrogram"]
     met["spectrogram_extent_20db_hz"] = float(processing.spectrogram_spread(sg, 20.0)) if sg.t.size else 0.0
-    disp = case["series"].displacement
+    disp = case.series.displacement
     for j, d in enumerate(DOFS):
         met[f"std_{d}"] = float(np.std(disp[j]))
-    if getattr(p, "clutter", None) is not None:  # signal-to-clutter and -noise ratios of the ship (radar equation)
+    if p.clutter is not None:  # signal-to-clutter and -noise ratios of the ship (radar equation)
         met["snr_reference_db"] = reference_snr_db(p)[0]
         met["scr_reference_db"] = p.clutter.summary["scr_reference_db"]
         met["scr_ship_db"] = p.clutter.summary["scr_ship_db"]
@@ -60,7 +51,7 @@ def metrics_product(p, case):
     return met
 
 
-#: products in the order they are computed: name -> function(plan, case dict) -> value
+#: products in the order they are computed: name -> function(plan, case state) -> value
 PRODUCTS = {"spectrogram": spectrogram_product, "rd": range_doppler_product, "metrics": metrics_product}
 
 
@@ -70,13 +61,11 @@ def alias_message(p, name, met):
         return None
     return (f"case {name!r}: micro-Doppler reaches {met['max_abs_hz']:.1f} Hz, beyond +-PRF/2 = "
             f"{p.radar.prf / 2:.1f} Hz: the spectrogram aliases (raise radar.prf_hz"
-            f"{'' if p.cfg.processing.motion_compensation else ' or enable processing.motion_compensation'})")
+            f"{'' if p.switches.motion_compensation else ' or enable processing.motion_compensation'})")
 
 
 def reference_snr_db(p):
     """SNR [dB] of the strongest-RCS scatterer at the starting range, from the radar equation; and its index."""
-    from .simulate import reference_track
-
-    ref_len, _ = reference_track(p)
+    ref_len = p.reference.two_way_length
     i_ref = int(np.argmax(p.scatterers.rcs))
     return float(10 * math.log10(p.radar.compressed_snr(p.scatterers.rcs[i_ref], ref_len[0] / 2))), i_ref

@@ -48,15 +48,33 @@ class CaseResult:
 
 
 @dataclass
-class RunResult:
-    """A whole run: the validated ``config`` (:class:`shipsim.config.Scenario`), pulse times ``t`` [s] [P], range
-    axis ``ranges`` [m] [Nb], the scatterer set, the radar, per-case results, the frozen-sea ``model``, the
-    ``spectrum`` and ``rao``, and run-level ``info``: ``snr_reference_db``, ``timing_s`` (build, motion, paths,
-    echo, process, total [s]), ``aliasing`` and ``notices`` (one-line messages), ``paths_dropped`` (path columns
-    culled before synthesis, counted per block and case), and for traced backends ``traced`` and
-    ``backend_stats``."""
+class CaseState:
+    """What the orchestrator accumulates for one case while its blocks arrive: the motion ``series``, ``echo``
+    [P, Nb] complex (None when streamed and not needed), ``doppler`` [P, N] [Hz] (None when streamed), ``raw``
+    [P, Nb + N_p - 1] or None, the slow-time signal ``slow_time`` [P] (None for incoherent range bins), the
+    first coherent interval ``first_cpi`` [C, Nb], the running Doppler ``stats``
+    (:class:`shipsim.radar.processing.DopplerStats`), and the ``products`` computed at the end."""
 
-    config: object
+    series: object
+    echo: np.ndarray | None
+    doppler: np.ndarray | None
+    raw: np.ndarray | None
+    slow_time: np.ndarray | None
+    first_cpi: np.ndarray
+    stats: object
+    products: dict = field(default_factory=dict)
+
+
+@dataclass
+class RunResult:
+    """A whole run: its ``plan`` (:class:`shipsim.pipeline.plan.Plan`; the resolved scenario as JSON in
+    ``plan.provenance``), pulse times ``t`` [s] [P], range axis ``ranges`` [m] [Nb], the scatterer set, the
+    radar, per-case results, the frozen-sea ``model``, the ``spectrum`` and ``rao``, and run-level ``info``:
+    ``snr_reference_db``, ``timing_s`` (build, motion, paths, echo, process, total [s]), ``aliasing`` and
+    ``notices`` (one-line messages), ``paths_dropped`` (path columns culled before synthesis, counted per block
+    and case), and for backends that keep statistics ``traced`` and ``backend_stats``."""
+
+    plan: object
     t: np.ndarray
     ranges: np.ndarray
     scatterers: object
@@ -67,6 +85,17 @@ class RunResult:
     spectrum: object = None
     rao: object = None
 
+    @property
+    def resolved_config(self):
+        """The resolved scenario as a plain dict (every key, defaults filled in), from the plan's provenance."""
+        import json
+
+        return json.loads(self.plan.provenance)
+
+    @property
+    def name(self):
+        return self.plan.name
+
     def to_dataset(self):
         """The xarray Dataset of the run (:func:`shipsim.io.to_dataset`)."""
         from ..io import to_dataset
@@ -75,39 +104,49 @@ class RunResult:
 
 
 def run(cfg, progress=None, keep_raw=None, plan=None, sink=None):
-    """Run a validated scenario (:class:`shipsim.config.Scenario`). Returns :class:`RunResult`.
+    """Run a validated scenario (:class:`shipsim.config.Scenario`, or a mapping validated here). Returns
+    :class:`RunResult`.
 
     ``progress``: None, or a callable ``progress(done, total, message)`` with pulses done over all cases;
     ``keep_raw``: override ``outputs.raw_iq``; ``plan``: the :func:`shipsim.pipeline.build.plan` of ``cfg`` when
-    the caller has it already; ``sink``: a :class:`shipsim.io.ResultWriter` (open) to stream the echoes and the
-    per-scatterer Doppler into block by block, in bounded memory (the cases' ``echo``, ``doppler`` and ``raw`` are
-    then None, except ``echo`` with ``processing.range_bins: incoherent``)."""
+    the caller has it already (``cfg`` may then be None); ``sink``: a :class:`shipsim.io.ResultWriter` (open) to
+    stream the echoes and the per-scatterer Doppler into block by block, in bounded memory (the cases' ``echo``,
+    ``doppler`` and ``raw`` are then None, except ``echo`` with ``processing.range_bins: incoherent``)."""
     t_start = time.perf_counter()
-    if isinstance(cfg, dict):
-        from ..config import validate
+    if plan is None:
+        if isinstance(cfg, dict):
+            from ..config import validate
 
-        cfg = validate(cfg)
-    p = plan if plan is not None and plan.cfg is cfg else _build.plan(cfg, streamed=sink is not None)
+            cfg = validate(cfg)
+        plan = _build.plan(cfg, streamed=sink is not None)
+    return execute(plan, progress=progress, keep_raw=keep_raw, sink=sink, t_start=t_start)
+
+
+def execute(p, progress=None, keep_raw=None, sink=None, t_start=None):
+    """Run a :class:`shipsim.pipeline.plan.Plan` (what :func:`run` does once it has the plan; arguments as
+    there). Reads nothing but the plan."""
+    t_start = time.perf_counter() if t_start is None else t_start
     for n in p.notices:
-        warnings.warn(n, NoticeWarning, stacklevel=2)
+        warnings.warn(n, NoticeWarning, stacklevel=3)
+    rngs = _build.streams(p.seed)  # fresh streams: a plan run twice gives the same result twice
     total = p.num_pulses * len(p.cases)
     say = progress or (lambda done, tot, msg="": None)
     say(0, total, "building the sea and the motion model")
-    model = _build.build_motion(p)
-    say(0, total, f"building the {cfg.backend} backend")
+    model = _build.build_motion(p, rngs["motion"])
+    say(0, total, f"building the {p.backend.name} backend")
     backend = _build.build_backend(p)
-    want_raw = cfg.outputs.raw_iq if keep_raw is None else keep_raw
+    want_raw = p.products.raw_iq if keep_raw is None else keep_raw
     timings = {"build": time.perf_counter() - t_start}
     snr_db, i_ref = reference_snr_db(p)
     info = {"num_pulses": p.num_pulses, "num_range_bins": p.window.num_bins, "num_scatterers": len(p.scatterers),
             "num_components": model.num_components, "aliasing": [], "notices": list(p.notices),
-            "backend": cfg.backend, "timing_s": timings, "snr_reference_db": snr_db, "reference_scatterer": i_ref,
-            "paths_dropped": 0, "estimates": dict(p.estimates)}
-    if getattr(p, "clutter", None) is not None:  # the clutter cell of the ship: sigma0, area, RCS, SCR, CNR
+            "backend": p.backend.name, "timing_s": timings, "snr_reference_db": snr_db,
+            "reference_scatterer": i_ref, "paths_dropped": 0, "estimates": dict(p.estimates.values)}
+    if p.clutter is not None:  # the clutter cell of the ship: sigma0, area, RCS, SCR, CNR
         info["clutter"] = dict(p.clutter.summary)
     P, nb, N = p.num_pulses, p.window.num_bins, len(p.scatterers)
-    cpi = min(cfg.processing.cpi_pulses, P)
-    rb = cfg.processing.range_bins
+    cpi = p.cpi_pulses
+    rb = p.products.range_bins
     done = [0]
 
     def inner(k):
@@ -119,56 +158,56 @@ def run(cfg, progress=None, keep_raw=None, plan=None, sink=None):
 
     keep = sink is None  # in memory, or streamed to the sink block by block
     need_echo = keep or rb == "incoherent"  # the incoherent spectrogram needs every bin of every pulse
+    nraw = nb + p.radar.pulse.num_samples - 1
     if sink is not None:
-        sink.define([c[0] for c in p.cases], P, nb, N, nb + p.radar.pulse.num_samples - 1 if want_raw else None,
-                    _build.BLOCK_PULSES)
-    state = {}
+        sink.define(p.case_names, P, nb, N, nraw if want_raw else None, p.block_pulses)
+    state = None
     per_case = []
-    for item in simulate(p, model, backend, raw_iq=want_raw, timings=timings):
+    for item in simulate(p, model, backend, rngs, raw_iq=want_raw, timings=timings):
         if isinstance(item, CaseMotion):
-            state = {"series": item.series, "echo": np.zeros((P, nb), complex) if need_echo else None,
-                     "doppler": np.zeros((P, N)) if keep else None, "stats": DopplerStats(),
-                     "slow_time": None if rb == "incoherent" else np.zeros(P, complex),
-                     "first_cpi": np.zeros((cpi, nb), complex),
-                     "raw": (np.zeros((P, nb + p.radar.pulse.num_samples - 1), complex) if want_raw and keep
-                             else None)}
+            state = CaseState(series=item.series, echo=np.zeros((P, nb), complex) if need_echo else None,
+                              doppler=np.zeros((P, N)) if keep else None,
+                              raw=np.zeros((P, nraw), complex) if want_raw and keep else None,
+                              slow_time=None if rb == "incoherent" else np.zeros(P, complex),
+                              first_cpi=np.zeros((cpi, nb), complex), stats=DopplerStats())
             per_case.append(state)
             continue
         b = item
         if need_echo:
-            state["echo"][b.sl] = b.echo
+            state.echo[b.sl] = b.echo
         if keep:
-            state["doppler"][b.sl] = b.doppler
+            state.doppler[b.sl] = b.doppler
             if b.raw is not None:
-                state["raw"][b.sl] = b.raw
+                state.raw[b.sl] = b.raw
         else:
             sink.write_block(b.case, b.sl, b.echo, b.doppler, b.raw)
-        state["stats"].update(b.doppler, p.scatterers.rcs)
-        if state["slow_time"] is not None:
-            state["slow_time"][b.sl] = slow_time_signal(b.echo, rb)
+        state.stats.update(b.doppler, p.scatterers.rcs)
+        if state.slow_time is not None:
+            state.slow_time[b.sl] = slow_time_signal(b.echo, rb)
         if b.sl.start < cpi:
-            state["first_cpi"][b.sl.start:min(cpi, b.sl.stop)] = b.echo[: min(cpi, b.sl.stop) - b.sl.start]
+            state.first_cpi[b.sl.start:min(cpi, b.sl.stop)] = b.echo[: min(cpi, b.sl.stop) - b.sl.start]
         info["paths_dropped"] += b.paths_dropped
         done[0] += b.sl.stop - b.sl.start
         say(done[0], total, "")
     c0 = time.perf_counter()
-    info["range_gate_offset"] = p.window.offsets(P, _build.BLOCK_PULSES)
+    info["range_gate_offset"] = p.window.offsets(P, p.block_pulses)
     cases = []
-    for (name, dofs), st in zip(p.cases, per_case):
+    for case, st in zip(p.cases, per_case):
         for prod, fn in PRODUCTS.items():
-            st[prod] = fn(p, st)
-        msg = alias_message(p, name, st["metrics"])
+            st.products[prod] = fn(p, st)
+        met = st.products["metrics"]
+        msg = alias_message(p, case.name, met)
         if msg:
-            warnings.warn(msg, AliasWarning, stacklevel=2)
+            warnings.warn(msg, AliasWarning, stacklevel=3)
             info["aliasing"].append(msg)
-        s = st["series"]
-        cases.append(CaseResult(name, list(dofs), s.displacement, s.velocity, st["echo"], st["doppler"],
-                                st["spectrogram"], st["rd"], st["raw"], st["metrics"],
+        s = st.series
+        cases.append(CaseResult(case.name, list(case.dofs), s.displacement, s.velocity, st.echo, st.doppler,
+                                st.products["spectrogram"], st.products["rd"], st.raw, met,
                                 getattr(s, "rows_synthesized", 0)))
     if backend.stats:
         info["traced"] = int(backend.stats.get("solves", 0))
         info["backend_stats"] = dict(backend.stats)
-    res = RunResult(cfg, p.t, p.window.ranges, p.scatterers, p.radar, cases, info, model, p.spectrum, p.rao)
+    res = RunResult(p, p.t, p.window.ranges, p.scatterers, p.radar, cases, info, model, p.spectrum, p.rao)
     if sink is not None:
         sink.finish(res)
     timings["process"] = time.perf_counter() - c0

@@ -1,7 +1,7 @@
 """Simulate stage: poses -> paths -> echoes, a generator over blocks of pulses.
 
-For each case (its DOFs enabled on the run's one motion model), :func:`simulate` evaluates the motion, then for each
-block of :data:`shipsim.pipeline.build.BLOCK_PULSES` pulses: the scatterers' poses, the backend's paths, the rules
+It reads only the typed plan (:class:`shipsim.pipeline.plan.Plan`). For each case (its DOFs enabled on the run's
+one motion model), :func:`simulate` evaluates the motion, then for each block of ``plan.block_pulses`` pulses: the scatterers' poses, the backend's paths, the rules
 shared by every backend, window culling, echo synthesis (compressed, or raw IQ and matched filter when asked), noise
 (from the run's ``noise`` stream, block by block) and the bulk motion compensation. It yields one
 :class:`EchoBlock` per block; what to keep of it is the consumer's choice (``shipsim.pipeline.run`` keeps the echoes in
@@ -18,7 +18,6 @@ import numpy as np
 
 from ..backends.base import PoseBlock, apply_rules
 from ..constants import C0
-from .build import BLOCK_PULSES
 
 
 @dataclass
@@ -44,18 +43,9 @@ class CaseMotion:
     series: object
 
 
-def reference_track(p):
-    """Two-way length of the mean-track reference point [m] [P] and its bulk Doppler [Hz] [P]."""
-    rp = np.asarray(p.radar.position)
-    mp = p.track.mean_position(p.t)
-    ref_len = 2 * np.linalg.norm(mp - rp[None, :], axis=1)
-    u_ref = (mp - rp[None, :]) / (ref_len[:, None] / 2)
-    f_bulk = -(2 / p.radar.wavelength) * (u_ref @ p.track.velocity)
-    return ref_len, f_bulk
-
-
-def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=None):
+def simulate(p, motion_model, backend, rngs, *, raw_iq=False, timings=None, progress=None):
     """Generator of :class:`CaseMotion` and :class:`EchoBlock` for the plan ``p`` (see the module docstring).
+    ``rngs``: the run's random streams (:func:`shipsim.pipeline.plan.streams`; 'noise' and 'clutter' used here).
 
     ``timings``: optional dict accumulating 'motion', 'paths', 'echo' [s]; ``progress``: optional callable
     ``progress(pulses_done_increment)``, called once per block."""
@@ -69,17 +59,17 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
     radar, win, scat, t = p.radar, p.window, p.scatterers, p.t
     nb = win.num_bins
     npulses = t.size
-    mocomp = p.cfg.processing.motion_compensation
-    ref_len, f_bulk = reference_track(p)
+    mocomp = p.switches.motion_compensation
+    ref_len, f_bulk = p.reference.two_way_length, p.reference.bulk_doppler
     m_half = radar.pulse.response_table[1]
-    noise_on = p.cfg.radar.noise
-    rng = p.streams["noise"]
-    step = BLOCK_PULSES
+    noise_on = p.switches.noise
+    rng = rngs["noise"]
+    step = p.block_pulses
     clutter = None
-    if getattr(p, "clutter", None) is not None:  # sea.clutter: off builds nothing and draws nothing
+    if p.clutter is not None:  # sea.clutter: off builds nothing and draws nothing
         from ..clutter.source import ClutterSource
 
-        clutter = ClutterSource(p.clutter, motion_model, p.streams["clutter"], radar, raw_iq=raw_iq)
+        clutter = ClutterSource(p.clutter, motion_model, rngs["clutter"], radar, raw_iq=raw_iq)
         timings.setdefault("clutter", 0.0)
 
     def start(ci, series, s):
@@ -132,7 +122,7 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
             echo += noise_c
         if clutter is not None:  # the sea's echo, from the run's clutter stream, block by block
             c2 = time.perf_counter()
-            clut_c, clut_raw = clutter.block(t[sl], int(win.shift[min(s // step, win.shift.size - 1)]), nb)
+            clut_c, clut_raw = clutter.block(t[sl], win.block_shift(s // step), nb)
             echo += clut_c
             if raw is not None:
                 raw += clut_raw
@@ -141,7 +131,7 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
             from ..errors import ConfigError
 
             k = sl.start + int(np.argmax(~np.all(np.isfinite(echo), axis=1)))
-            raise ConfigError(f"ship.scatterers: the echo of case {p.cases[ci][0]!r} is not finite at pulse {k} "
+            raise ConfigError(f"ship.scatterers: the echo of case {p.cases[ci].name!r} is not finite at pulse {k} "
                               "(check the scatterer positions and RCS, the RAOs and the radar values)")
         if mocomp:
             echo = motion_compensate(echo, ref_len[sl], radar.wavelength)
@@ -151,9 +141,9 @@ def simulate(p, motion_model, backend, *, raw_iq=False, timings=None, progress=N
             progress(b)
         return EchoBlock(ci, sl, echo, raw, dop, dropped)
 
-    for ci, (_name, dofs) in enumerate(p.cases):
+    for ci, case in enumerate(p.cases):
         c0 = time.perf_counter()
-        series = motion_model.with_dofs(dofs).synthesize(t)
+        series = motion_model.with_dofs(case.dofs).synthesize(t)
         timings["motion"] += time.perf_counter() - c0
         if clutter is not None:
             clutter.reset()  # one sea: every case sees the same clutter

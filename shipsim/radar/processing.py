@@ -63,6 +63,29 @@ class Spectrogram:
         return (hi - lo + 1) * self.resolution
 
 
+def spectrogram_axes(n_rec, prf, window="hann", length=128, hop=8, nfft=256, t0=0.0):
+    """The axes :func:`spectrogram` gives a record of ``n_rec`` pulses at ``prf`` [Hz], without computing it:
+    (doppler [Hz] [F] ascending, frame-centre times [s] [T]). Frames lie fully inside the record; a record too
+    short for one full window gives one frame, the zero-padded spectrum of the whole record."""
+    nfft = nfft or length
+    win, k0, k1 = _frame_span(n_rec, window, length, hop)
+    if win is None:
+        nf = max(nfft, n_rec)
+        return np.fft.fftshift(np.fft.fftfreq(nf, 1.0 / prf)), np.array([t0 + 0.5 * (n_rec - 1) / prf])
+    return np.fft.fftshift(np.fft.fftfreq(nfft, 1.0 / prf)), np.arange(k0, k1) * ((1.0 / prf) * hop) + t0
+
+
+def _frame_span(n_rec, window, length, hop):
+    """(window taper [length], first frame, end frame) of a record, or (None, None, None) when no full window
+    fits."""
+    if n_rec >= 4 and length <= n_rec:
+        win = get_window(window, length, std=length / 6 if window == "gaussian" else None)
+        k0, k1 = stft_frames(win, hop, n_rec)
+        if k1 > k0:
+            return win, k0, k1
+    return None, None, None
+
+
 def spectrogram(x, prf, window="hann", length=128, hop=8, nfft=256, t0=0.0, incoherent=None):
     """STFT micro-Doppler spectrogram of the slow-time signal ``x`` [P] (centred FFT, magnitude scaling: :func:`shipsim.radar.dsp.stft`).
 
@@ -71,11 +94,8 @@ def spectrogram(x, prf, window="hann", length=128, hop=8, nfft=256, t0=0.0, inco
     """
     nfft = nfft or length
     n_rec = len(x) if incoherent is None else incoherent.shape[0]
-    win = k0 = k1 = None
-    if n_rec >= 4 and length <= n_rec:
-        win = get_window(window, length, std=length / 6 if window == "gaussian" else None)
-        k0, k1 = stft_frames(win, hop, n_rec)
-    if win is None or k1 <= k0:
+    win, k0, k1 = _frame_span(n_rec, window, length, hop)
+    if win is None:
         # too short for a full window to slide: one frame, the (zero-padded) spectrum of the whole record
         data = np.asarray(x)[:, None] if incoherent is None else np.asarray(incoherent)
         spec = np.fft.fftshift(np.fft.fft(data, max(nfft, n_rec), axis=0), axes=0)

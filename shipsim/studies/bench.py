@@ -104,19 +104,21 @@ def bench_rt(quick=False):
 
     init_mitsuba()  # before drjit is imported: it selects the libLLVM
     from shipsim import config
+    from shipsim.backends.base import PoseBlock
     from shipsim.backends.image_method import ImageMethodBackend
+    from shipsim.backends.sionna import SionnaBackend
     from shipsim.pipeline.build import plan
-    from shipsim.rt.backend import SionnaBackend
     from shipsim.ship.kinematics import rotation_matrices
 
     import drjit as dr
 
     rows = []
     for mode in ("analytic", "traced"):
-        cfg = config.validate({"backend": "sionna", "sea": {"reflect": True}, "sionna": {"sea_paths": mode}})
+        cfg = config.validate({"backend": "sionna", "sea": {"reflect": True},
+                               "sionna": {"sea_paths": mode, "retrace": "every"}})
         pl = plan(cfg)
         scat = pl.scatterers
-        be = SionnaBackend(pl.backend_context, retrace="every")
+        be = SionnaBackend(pl.backend.context)
         n = 20 if quick else 100
         t = np.arange(n) / 500.0
         roll = np.radians(3) * np.sin(2 * np.pi * t / 4)
@@ -125,11 +127,11 @@ def bench_rt(quick=False):
         ref = np.stack([5000 + 1.8 * t, 1.8 * t, 0.2 * np.sin(t)], 1)
         pos = ref[:, None, :] + np.einsum("tij,nj->tni", R, scat.positions)
         vel = np.zeros_like(pos)
-        be(t[:3], pos[:3], vel[:3], ref[:3], R[:3])  # warm-up compiles
+        be.paths(PoseBlock(t[:3], pos[:3], vel[:3], ref[:3], np.zeros_like(ref[:3]), R[:3]))  # warm-up compiles
         dr.set_flag(dr.JitFlag.KernelHistory, True)
         dr.kernel_history()
         t0 = time.perf_counter()
-        pt = be(t, pos, vel, ref, R)
+        pt = be.paths(PoseBlock(t, pos, vel, ref, np.zeros_like(ref), R))
         el = time.perf_counter() - t0
         hist = dr.kernel_history()
         dr.set_flag(dr.JitFlag.KernelHistory, False)
@@ -137,14 +139,12 @@ def bench_rt(quick=False):
         npaths = int(np.count_nonzero(pt.gain[0]))
         st = be.stats
         rows.append((f"Sionna RT every-pulse tracing, sea paths {mode}",
-                     f"{len(scat)} points, flat sea, max_depth {be.max_depth}, {npaths} paths/pulse, "
-                     f"{n} pulses, {be.samples_per_sp} samples/point", el,
+                     f"{len(scat)} points, flat sea, max_depth {be._state.max_depth}, {npaths} paths/pulse, "
+                     f"{n} pulses, {be._state.samples_per_sp} samples/point", el,
                      f"{1e3 * el / n:.1f} ms/pulse (solve {1e3 * st['solve_s'] / st['solves']:.1f} ms); {misses} "
                      "kernels compiled after warm-up"))
-    im = ImageMethodBackend(pl.backend_context)
+    im = ImageMethodBackend(pl.backend.context)
     t1 = time.perf_counter()
-    from shipsim.backends.base import PoseBlock
-
     im.paths(PoseBlock(t, pos, vel, ref, np.zeros_like(ref), R))
     el_im = time.perf_counter() - t1
     return rows + [("analytic image method", f"same {n} pulses", el_im, f"{1e3 * el_im / n:.3f} ms/pulse")]

@@ -396,6 +396,16 @@ def check_scheduler(where, addr):
     return addr
 
 
+def _plan_of(cfg, label):
+    """The plan of a grid point (every check of ``shipsim validate``), its errors named by the point."""
+    from ..pipeline import build
+
+    try:
+        return build.plan(cfg)
+    except ConfigError as e:
+        raise ConfigError(f"grid point ({label}): {e}") from None
+
+
 def _check_points(sw):
     """Every grid point as a scenario (cross-key rules see the whole point), and the products' shapes agree."""
     ref = None
@@ -406,7 +416,7 @@ def _check_points(sw):
             cfg = sw.base.override(d)
         except ConfigError as e:
             raise ConfigError(f"grid point ({label}): {e}") from None
-        shp = shapes(cfg, sw.products)
+        shp = shapes(_plan_of(cfg, label), sw.products)
         if ref is None:
             ref = (label, shp)
         else:
@@ -421,18 +431,13 @@ def _check_points(sw):
     return ref[1]
 
 
-def shapes(cfg, products):
-    """What must agree over the grid: pulses, and the spectrogram's Doppler and frame axes (when kept)."""
-    out = {"pulses": cfg.num_pulses}
+def shapes(plan, products):
+    """What must agree over the grid, from a member's :class:`shipsim.pipeline.plan.Plan`: pulses, the PRF [Hz]
+    (the slow-time axis), and the spectrogram's Doppler [Hz] and frame [s] axes (when kept)."""
+    out = {"pulses": plan.num_pulses, "prf": float(plan.radar.prf)}
     if "spectrogram" in products:
-        from ..pipeline.process import stft_parameters
-        from ..radar.processing import spectrogram
-
-        length, hop, nfft = stft_parameters(cfg.processing, cfg.num_pulses)
-        sg = spectrogram(np.zeros(cfg.num_pulses, complex), cfg.radar.prf_hz, cfg.processing.spectrogram_window,
-                         length, hop, nfft)
-        out["doppler axis"] = np.asarray(sg.doppler)
-        out["frame axis"] = np.asarray(sg.t)
+        out["doppler axis"] = np.asarray(plan.stft.doppler)
+        out["frame axis"] = np.asarray(plan.stft.frames)
     return out
 
 

@@ -137,7 +137,7 @@ def template(sw, echo_bins=None):
         coords["frame"] = ("frame", np.asarray(sh["frame axis"]), {"units": "s", "long_name": "frame centre time"})
     if "echo" in sw.products:
         P = sw.raw["_shapes"]["pulses"]
-        coords["slow_time"] = ("slow_time", np.arange(P) / sw.base.radar.prf_hz, {"units": "s"})
+        coords["slow_time"] = ("slow_time", np.arange(P) / sw.raw["_shapes"]["prf"], {"units": "s"})
         coords["range_bin"] = ("range_bin", np.arange(echo_bins))
     sdt = np.dtypes.StringDType()
     coords = {k: (d, v.astype(sdt) if v.dtype.kind == "U" else v, *rest) for k, (d, v, *rest) in
