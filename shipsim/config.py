@@ -80,9 +80,13 @@ def _deprecated(path):
                       DeprecatedKeyWarning, stacklevel=2)
 
 
-def _fail(msg, *at):
-    """Raise the one-line error ``msg`` for the key being validated (``at``: a further key path below it)."""
+def fail(msg, *at):
+    """Inside a validator: raise the one-line error ``msg`` for the key being validated (``at``: a further key path
+    below it, e.g. a list index). A message that starts with its own key path (a cross-key rule) is shown as is."""
     raise PydanticCustomError("shipsim", "{msg}", {"msg": msg, "at": at})
+
+
+_fail = fail
 
 
 # -- leaf types ---------------------------------------------------------------------------------------------------

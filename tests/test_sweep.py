@@ -295,6 +295,24 @@ def test_sweep_file_errors(tmp_path, capsys, text, msg):
     assert err.startswith("shipsim: error: ") and msg in err and not (tmp_path / "x.zarr").exists()
 
 
+def test_sweep_file_is_a_model_and_sweeps_the_course_of_a_packaged_example():
+    """The sweep file's keys are SweepFile's fields (one validation language with the scenario), and a grid over
+    geometry.course_deg on base: default works (the packaged examples no longer use the deprecated aspect_deg)."""
+    import warnings
+
+    from shipsim import config
+
+    assert tuple(spec.SweepFile.model_fields) == spec.TOP_KEYS
+    assert tuple(spec.Limits.model_fields) == tuple(spec.LIMITS)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", config.DeprecatedKeyWarning)
+        sw = spec.validate({"base": "default", "overrides": {"duration_s": 0.5},
+                            "grid": {"geometry.course_deg": [0, 90]}, "seeds": 2})
+    assert sw.dims == ("course_deg", "seed") and sw.shape == (2, 2)
+    assert [sw.member_config(i).course_deg for i in range(4)] == [0.0, 0.0, 90.0, 90.0]
+    assert sw.limits == spec.LIMITS and sw.executor == "auto" and sw.products == ("metrics",)
+
+
 def test_sweep_file_and_cli_errors_outside_the_file(tmp_path, capsys):
     assert main(["sweep", str(tmp_path / "none.yaml")]) == 2
     assert "sweep file not found" in capsys.readouterr().err

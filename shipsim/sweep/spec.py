@@ -31,17 +31,23 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
+from typing import Annotated, Any, ClassVar, Optional
 
+import numpy as np
+from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError, model_validator
+
+from ..choices import SWEEP_EXECUTORS, SWEEP_PRODUCTS, SweepExecutor, SweepProduct
+from ..config import MAX_SEED, NAME_RE, Text, fail as _fail_here
 from ..errors import ConfigError, short_repr
 
 TOP_KEYS = ("name", "description", "base", "overrides", "grid", "zip", "seeds", "seed", "products",
             "spectrogram_cases", "executor", "workers", "scheduler", "limits")
-PRODUCTS = ("metrics", "spectrogram", "echo")
-EXECUTORS = ("auto", "serial", "local")
+PRODUCTS = SWEEP_PRODUCTS
+EXECUTORS = SWEEP_EXECUTORS
 #: limit name -> default (store size [GiB], estimated wall time [h])
 LIMITS = {"store_gib": 20.0, "hours": 12.0}
 #: dimension names the store uses itself (a grid axis may not take them)
@@ -51,7 +57,6 @@ FORBIDDEN_KEYS = {"seed": "the member seeds come from SeedSequence(seed).spawn(.
                           "seed: ROOT instead",
                   "cases": "the cases are a store dimension: set them in the base scenario"}
 MAX_MEMBERS = 10_000_000
-MAX_SEED = 2**63 - 1
 
 
 @dataclass(frozen=True)
@@ -197,35 +202,184 @@ def _load_base(base, folder):
         raise ConfigError(f"base: {e}") from None
 
 
-def _scalar(v):
-    return v is None or isinstance(v, (bool, int, float, str))
-
-
-def _axis_values(where, vals):
-    if not isinstance(vals, list):
-        _fail(where, f"must be a list of values, got {short_repr(vals)}")
-    if not vals:
-        _fail(where, "must list at least one value, got []")
-    for i, v in enumerate(vals):
-        if not _scalar(v):
-            _fail(f"{where}[{i}]", f"must be a number, string, true/false or null, got {short_repr(v)}")
-        if isinstance(v, float) and not math.isfinite(v):
-            _fail(f"{where}[{i}]", f"must be finite, got {short_repr(v)}")
-    seen = {}
-    for i, v in enumerate(vals):
-        k = (type(v).__name__ if isinstance(v, (bool, str, type(None))) else "num", v)
-        if k in seen:
-            _fail(f"{where}[{i}]", f"duplicate value {short_repr(v)} (also at [{seen[k]}])")
-        seen[k] = i
-    return tuple(vals)
-
-
-def _check_key(where, key, base):
+def _key_error(key):
+    """The message for a bad config key of overrides/grid/zip (None when it is fine) and the key it names."""
     if not isinstance(key, str) or not key:
-        _fail(where, f"a config key must be a non-empty dotted string, got {short_repr(key)}")
+        return f"a config key must be a non-empty dotted string, got {short_repr(key)}", ()
     top = key.split(".")[0]
     if top in FORBIDDEN_KEYS:
-        _fail(f"{where}.{key}", FORBIDDEN_KEYS[top])
+        return FORBIDDEN_KEYS[top], (key,)
+    return None, ()
+
+
+def _keys(what, group=()):
+    """BeforeValidator of a mapping of config keys (``what`` names it in the message): None -> {}."""
+
+    def check(v):
+        if v is None:
+            return {}
+        if not isinstance(v, dict):
+            _fail_here(f"must be {what}, got {short_repr(v)}", *group)
+        for k in v:
+            msg, at = _key_error(k)
+            if msg:
+                _fail_here(msg, *group, *at)
+        return v
+
+    return BeforeValidator(check)
+
+
+def _axis_values(vals):
+    if not isinstance(vals, list):
+        _fail_here(f"must be a list of values, got {short_repr(vals)}")
+    if not vals:
+        _fail_here("must list at least one value, got []")
+    seen = {}
+    for i, v in enumerate(vals):
+        if not (v is None or isinstance(v, (bool, int, float, str))):
+            _fail_here(f"must be a number, string, true/false or null, got {short_repr(v)}", i)
+        if isinstance(v, float) and not math.isfinite(v):
+            _fail_here(f"must be finite, got {short_repr(v)}", i)
+        k = (type(v).__name__ if isinstance(v, (bool, str, type(None))) else "num", v)
+        if k in seen:
+            _fail_here(f"duplicate value {short_repr(v)} (also at [{seen[k]}])", i)
+        seen[k] = i
+    return vals
+
+
+def _zip_groups(v):
+    if v is None:
+        return {}
+    if not isinstance(v, dict):
+        _fail_here(f"must be a mapping of group names to mappings of config keys to lists, got {short_repr(v)}")
+    for gname, group in v.items():
+        if not isinstance(gname, str) or not NAME_RE.match(gname) or "." in gname:
+            _fail_here("a group name must be a plain name (letters, digits, _ -), got " + short_repr(gname),
+                       str(gname))
+        if not isinstance(group, dict) or not group:
+            _fail_here(f"must be a mapping of config keys to lists of equal length, got {short_repr(group)}", gname)
+        _keys("", (gname,)).func(group)
+    return v
+
+
+def _checked(test, what):
+    """BeforeValidator: ``test(value)`` true, else ``must be <what>, got <value>``."""
+
+    def check(v):
+        if not test(v):
+            _fail_here(f"must be {what}, got {short_repr(v)}")
+        return v
+
+    return BeforeValidator(check)
+
+
+def _is_int(v):
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _positive(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0
+
+
+AxisValues = Annotated[list, BeforeValidator(_axis_values)]
+
+
+class Limits(BaseModel):
+    """Limits of a sweep, refused unless --allow-large: store size [GiB], estimated wall time [h]."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    KNOWN_IN_ORDER: ClassVar[bool] = True
+    store_gib: Annotated[float, _checked(_positive, "a number > 0")] = LIMITS["store_gib"]
+    hours: Annotated[float, _checked(_positive, "a number > 0")] = LIMITS["hours"]
+
+
+class SweepFile(BaseModel):
+    """The sweep file's keys (module docstring, docs/sweeps.md), validated like a scenario: one line naming the
+    key path. What needs the base scenario (each axis value on it, the cases, every grid point) is checked by
+    :func:`validate` after this model."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    name: Annotated[Optional[str], _checked(lambda v: v is None or (isinstance(v, str) and bool(NAME_RE.match(v))),
+                                            "a plain file name (letters, digits, . _ -; at most 128 characters)")] \
+        = None
+    description: Text = ""
+    base: Annotated[Any, _checked(lambda v: v is None or isinstance(v, dict) or (isinstance(v, str) and v != ""),
+                                  "a packaged example name, a scenario file or a mapping")] = None
+    overrides: Annotated[dict[Any, Any], _keys("a mapping of config keys to values")] = {}
+    grid: Annotated[dict[Any, AxisValues], _keys("a mapping of config keys to lists of values")] = {}
+    zip: Annotated[dict[Any, dict[Any, AxisValues]], BeforeValidator(_zip_groups)] = {}
+    seeds: Annotated[int, _checked(lambda v: _is_int(v) and v >= 1,
+                                   "an integer >= 1 (replicates per grid point)")] = 1
+    seed: Annotated[int, _checked(lambda v: _is_int(v) and 0 <= v <= MAX_SEED,
+                                  f"an integer in [0, {MAX_SEED}] (the root of the members' SeedSequence)")] = 0
+    products: Annotated[list[SweepProduct], _checked(lambda v: isinstance(v, list) and bool(v),
+                                                     f"a non-empty list from {list(PRODUCTS)}")] = ["metrics"]
+    spectrogram_cases: Annotated[Optional[list], _checked(lambda v: v is None or (isinstance(v, list) and bool(v)),
+                                                          "a non-empty list of case names")] = None
+    executor: SweepExecutor = "auto"
+    workers: Annotated[Optional[int], _checked(
+        lambda v: v is None or (_is_int(v) and v >= 1),
+        f"an integer >= 1 or null (the machine's {os.cpu_count()} cores)")] = None
+    scheduler: Annotated[Optional[str], BeforeValidator(lambda v: v if v is None else check_scheduler(None, v))] \
+        = None
+    limits: Annotated[Limits, BeforeValidator(lambda v: {} if v is None else v if isinstance(v, (dict, Limits))
+                                              else _fail_here(f"must be a mapping with {', '.join(LIMITS)}, got "
+                                                              f"{short_repr(v)}"))] = Limits()
+
+    @model_validator(mode="after")
+    def _cross(self):
+        _layout(self)
+        if self.scheduler is not None and self.executor == "serial":
+            _fail_here(f"scheduler: given with executor: serial; drop one ({short_repr(self.scheduler)})")
+        if self.spectrogram_cases is not None and "spectrogram" not in self.products:
+            _fail_here("spectrogram_cases: given without 'spectrogram' in products")
+        return self
+
+
+def _layout(sf):
+    """The store's dimensions of a :class:`SweepFile` (grid axes, then zip groups): a list of (dim, keys, coords,
+    zipped); refuses taken names, keys swept twice, zipped keys of unequal lengths and too many members."""
+    used, swept, layout = set(RESERVED_DIMS), {}, []
+    for key in sf.grid:
+        where = f"grid.{key}"
+        dim = _short(key)
+        if dim in used:
+            dim = key.replace(".", "_")
+        if dim in used:
+            _fail_here(f"{where}: its dimension name {dim!r} is taken; rename with a zip group")
+        used.add(dim)
+        swept[key] = where
+        layout.append((dim, (key,), (dim,), False))
+    for gname, group in sf.zip.items():
+        gw = f"zip.{gname}"
+        if gname in used:
+            _fail_here(f"{gw}: the dimension name {gname!r} is taken (by a grid axis or the store itself: "
+                       f"{', '.join(RESERVED_DIMS)})")
+        used.add(gname)
+        first, coords = None, []
+        for key, vals in group.items():
+            where = f"{gw}.{key}"
+            if key in swept:
+                _fail_here(f"{where}: already swept by {swept[key]}")
+            if first is None:
+                first = (key, len(vals))
+            elif len(vals) != first[1]:
+                _fail_here(f"{where}: has {len(vals)} values, but {gw}.{first[0]} has {first[1]}: zipped keys "
+                           "vary together and need equal lengths")
+            c = _short(key)
+            if c in used:
+                c = f"{gname}_{c}"
+            if c in used:
+                _fail_here(f"{where}: its coordinate name {c!r} is taken")
+            used.add(c)
+            swept[key] = where
+            coords.append(c)
+        layout.append((gname, tuple(group), tuple(coords), True))
+    n = int(np.prod([len(sf.grid[k]) for k in sf.grid] + [len(next(iter(g.values())))
+                                                               for g in sf.zip.values()] + [sf.seeds]))
+    if n > MAX_MEMBERS:
+        _fail_here(f"grid: gives {n} members (grid points x seeds), above the limit {MAX_MEMBERS}")
+    return layout
 
 
 def _check_values(where, key, vals, base):
@@ -242,147 +396,49 @@ def _short(key):
 
 
 def validate(user, source=None):
-    """Validate a sweep mapping (as read from YAML) into a :class:`Sweep`; ``source`` the file (relative paths)."""
-    import os
+    """Validate a sweep mapping (as read from YAML) into a :class:`Sweep`; ``source`` the file (relative paths).
+    The keys first (:class:`SweepFile`), then what needs the base scenario: each axis value alone on it (errors
+    name the value's index), the cases, and every grid point (:func:`_check_points`)."""
+    from ..config import format_error
 
     if not isinstance(user, dict):
         _fail("sweep", f"must be a mapping, got {short_repr(user)}")
-    for k in user:
-        if k not in TOP_KEYS:
-            _fail(str(k), f"unknown key (known: {', '.join(sorted(TOP_KEYS))})")
+    try:
+        sf = SweepFile.model_validate(user)
+    except ValidationError as e:
+        raise ConfigError(format_error(e, SweepFile)) from None
     folder = Path(source).resolve().parent if source is not None else None
-    name = user.get("name")
+    name = sf.name
     if name is None:
         name = Path(source).stem if source is not None else "sweep"
-    from ..config import NAME_RE
-
-    if not isinstance(name, str) or not NAME_RE.match(name):
-        _fail("name", f"must be a plain file name (letters, digits, . _ -; at most 128 characters), got "
-                      f"{short_repr(name)}")
-    desc = user.get("description", "")
-    if not isinstance(desc, str):
-        _fail("description", f"must be a string, got {short_repr(desc)}")
-    base = _load_base(user.get("base"), folder)
-    ov = user.get("overrides") or {}
-    if not isinstance(ov, dict):
-        _fail("overrides", f"must be a mapping of config keys to values, got {short_repr(ov)}")
-    for k in ov:
-        _check_key("overrides", k, base)
+    base = _load_base(sf.base, folder)
+    ov = sf.overrides
     if ov:
         try:
             base = base.override(ov)
         except ConfigError as e:
             raise ConfigError(f"overrides: {e}") from None
-    axes, used, keys_seen = [], set(RESERVED_DIMS), {}
-    grid = user.get("grid") or {}
-    if not isinstance(grid, dict):
-        _fail("grid", f"must be a mapping of config keys to lists of values, got {short_repr(grid)}")
-    for key, vals in grid.items():
-        _check_key("grid", key, base)
-        where = f"grid.{key}"
-        vals = _axis_values(where, vals)
-        _check_values(where, key, vals, base)
-        dim = _short(key)
-        if dim in used:
-            dim = key.replace(".", "_")
-        if dim in used:
-            _fail(where, f"its dimension name {dim!r} is taken; rename with a zip group")
-        used.add(dim)
-        keys_seen[key] = where
-        axes.append(Axis(dim, (key,), (vals,), (dim,)))
-    zipped = user.get("zip") or {}
-    if not isinstance(zipped, dict):
-        _fail("zip", f"must be a mapping of group names to mappings of config keys to lists, got "
-                     f"{short_repr(zipped)}")
-    for gname, group in zipped.items():
-        gw = f"zip.{gname}"
-        if not isinstance(gname, str) or not NAME_RE.match(gname) or "." in gname:
-            _fail(gw, "a group name must be a plain name (letters, digits, _ -), got " + short_repr(gname))
-        if gname in used:
-            _fail(gw, f"the dimension name {gname!r} is taken (by a grid axis or the store itself: "
-                      f"{', '.join(RESERVED_DIMS)})")
-        if not isinstance(group, dict) or not group:
-            _fail(gw, f"must be a mapping of config keys to lists of equal length, got {short_repr(group)}")
-        used.add(gname)
-        keys, values, coords, n0 = [], [], [], None
-        for key, vals in group.items():
-            _check_key(gw, key, base)
-            where = f"{gw}.{key}"
-            if key in keys_seen:
-                _fail(where, f"already swept by {keys_seen[key]}")
-            vals = _axis_values(where, vals)
-            if n0 is None:
-                n0 = (key, len(vals))
-            elif len(vals) != n0[1]:
-                _fail(where, f"has {len(vals)} values, but {gw}.{n0[0]} has {n0[1]}: zipped keys vary together "
-                             "and need equal lengths")
+    axes = []
+    for dim, keys, coords, zipped in _layout(sf):
+        values = []
+        for key in keys:
+            where = f"zip.{dim}.{key}" if zipped else f"grid.{key}"
+            vals = tuple(sf.zip[dim][key] if zipped else sf.grid[key])
             _check_values(where, key, vals, base)
-            c = _short(key)
-            if c in used:
-                c = f"{gname}_{c}"
-            if c in used:
-                _fail(where, f"its coordinate name {c!r} is taken")
-            used.add(c)
-            keys_seen[key] = where
-            keys.append(key)
             values.append(vals)
-            coords.append(c)
-        axes.append(Axis(gname, tuple(keys), tuple(values), tuple(coords), zipped=True))
-    seeds = user.get("seeds", 1)
-    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
-        _fail("seeds", f"must be an integer >= 1 (replicates per grid point), got {short_repr(seeds)}")
-    seed = user.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
-        _fail("seed", f"must be an integer in [0, {MAX_SEED}] (the root of the members' SeedSequence), got "
-                      f"{short_repr(seed)}")
-    n = int(np.prod([len(a) for a in axes] + [seeds]))
-    if n > MAX_MEMBERS:
-        _fail("grid", f"gives {n} members (grid points x seeds), above the limit {MAX_MEMBERS}")
-    prods = user.get("products", ["metrics"])
-    if not isinstance(prods, list) or not prods:
-        _fail("products", f"must be a non-empty list from {list(PRODUCTS)}, got {short_repr(prods)}")
-    for i, p in enumerate(prods):
-        if p not in PRODUCTS:
-            _fail(f"products[{i}]", f"must be one of {list(PRODUCTS)}, got {short_repr(p)}")
-    prods = tuple(p for p in PRODUCTS if p in prods or p == "metrics")
+        axes.append(Axis(dim, keys, tuple(values), coords, zipped=zipped))
+    prods = tuple(p for p in PRODUCTS if p in sf.products or p == "metrics")
     cases = [c[0] for c in base.run_cases]
-    sgc = user.get("spectrogram_cases")
-    if sgc is None:
-        sgc = cases
-    elif "spectrogram" not in prods:
-        _fail("spectrogram_cases", "given without 'spectrogram' in products")
-    if not isinstance(sgc, list) or not sgc:
-        _fail("spectrogram_cases", f"must be a non-empty list of case names, got {short_repr(sgc)}")
+    sgc = cases if sf.spectrogram_cases is None else sf.spectrogram_cases
     for i, c in enumerate(sgc):
         if c not in cases:
             _fail(f"spectrogram_cases[{i}]", f"must be a case of the base scenario ({cases}), got {short_repr(c)}")
-    ex = user.get("executor", "auto")
-    if ex not in EXECUTORS:
-        _fail("executor", f"must be one of {list(EXECUTORS)}, got {short_repr(ex)}")
-    workers = user.get("workers")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        _fail("workers", f"must be an integer >= 1 or null (the machine's {os.cpu_count()} cores), got "
-                         f"{short_repr(workers)}")
-    sched = user.get("scheduler")
-    if sched is not None:
-        check_scheduler("scheduler", sched)
-        if ex == "serial":
-            _fail("scheduler", f"given with executor: serial; drop one ({short_repr(sched)})")
-    lim = user.get("limits") or {}
-    if not isinstance(lim, dict):
-        _fail("limits", f"must be a mapping with {', '.join(LIMITS)}, got {short_repr(lim)}")
-    limits = dict(LIMITS)
-    for k, v in lim.items():
-        if k not in LIMITS:
-            _fail(f"limits.{k}", f"unknown key (known: {', '.join(LIMITS)})")
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-            _fail(f"limits.{k}", f"must be a number > 0, got {short_repr(v)}")
-        limits[k] = float(v)
-    sw = Sweep(name, desc, base, axes, seeds, seed, prods, tuple(sgc), ex, workers, sched, limits,
-               None if source is None else str(source))
-    sw.raw = {"name": name, "description": desc, "base_config": base.to_dict(), "overrides": ov,
-              "grid": {k: list(v) for k, v in grid.items()}, "zip": zipped, "seeds": seeds, "seed": seed,
-              "products": list(prods), "spectrogram_cases": list(sgc), "source": sw.source}
+    limits = {k: float(getattr(sf.limits, k)) for k in LIMITS}
+    sw = Sweep(name, sf.description, base, axes, sf.seeds, sf.seed, prods, tuple(sgc), sf.executor, sf.workers,
+               sf.scheduler, limits, None if source is None else str(source))
+    sw.raw = {"name": name, "description": sf.description, "base_config": base.to_dict(), "overrides": ov,
+              "grid": {k: list(v) for k, v in sf.grid.items()}, "zip": user.get("zip") or {}, "seeds": sf.seeds,
+              "seed": sf.seed, "products": list(prods), "spectrogram_cases": list(sgc), "source": sw.source}
     _check_points(sw)
     return sw
 
@@ -392,7 +448,10 @@ def check_scheduler(where, addr):
     import re
 
     if not isinstance(addr, str) or not re.match(r"^(tcp|tls|inproc|ucx|ws|wss)://[^\s]+$", addr):
-        _fail(where, f"must be a Dask scheduler address like tcp://host:8786, got {short_repr(addr)}")
+        msg = f"must be a Dask scheduler address like tcp://host:8786, got {short_repr(addr)}"
+        if where is None:  # inside SweepFile: the key is its field
+            _fail_here(msg)
+        _fail(where, msg)
     return addr
 
 
