@@ -53,7 +53,7 @@ def test_user_hull_is_the_target_of_every_model(barge):
     ps = build.plan(config.validate({**base, "backend": "sionna"}))
     assert isinstance(ps.rao, type(table))  # the cache now holds it: no second solve
     sb = build.build_backend(ps)
-    np.testing.assert_array_equal(sb.hull_body, v)
+    np.testing.assert_array_equal(sb._state.hull_body, v)  # the Sionna backend keeps its scene state private
 
 
 def test_scene_hull_is_the_bem_hull(barge, tmp_path):
