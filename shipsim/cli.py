@@ -105,7 +105,7 @@ def cmd_run(args):
     out = _check_out(args.out)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        p = build.plan(cfg, streamed=True)  # every check of the run, before any output folder is made
+        p = build.plan(cfg, to_file=True)  # every check of the run, before any output folder is made
         files = _outputs(p, out)
         for f in files.values():  # refuse before any pulse, so nothing is lost or half-done
             io.check_writable(f, args.overwrite)
@@ -143,7 +143,7 @@ def cmd_validate(args):
     cfg = _load(args.scenario)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        p = build.plan(cfg, streamed=True)  # the same checks as a run, before its first pulse
+        p = build.plan(cfg, to_file=True)  # the same checks as a run, before its first pulse
     _show_warnings(caught)
     gib = p.estimates["memory_bytes"] / 2**30
     print(f"shipsim: {args.scenario}: valid ({p.name}, backend {p.backend.name}, {p.num_pulses} pulses x "

@@ -62,7 +62,7 @@ def test_long_record_is_planned_streamed_and_refused_in_memory(tmp_path, capsys)
     assert main(["validate", str(p)]) == 0
     assert "3600000 pulses x" in capsys.readouterr().out
     cfg = config.load(p)
-    pl = plan(cfg, streamed=True)
+    pl = plan(cfg, to_file=True)
     nb = pl.window.num_bins
     assert pl.window.moving and nb < 100
     assert pl.estimates["echo_bytes"] == 1000 * nb * 16  # one block of echoes held, whatever the record length

@@ -259,16 +259,16 @@ def receive_window(cfg, track, radar, scat, t, block=None):
     return RangeWindow(tau0=2 * lo_b[0] / C0, num_bins=nb, spacing=sp, shift=shift)
 
 
-def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections, streamed=False):
-    """Work and memory of a run [bytes, counts] (docs/errors.md). ``streamed``: the echoes, raw IQ and
+def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections, to_file=False):
+    """Work and memory of a run [bytes, counts] (docs/errors.md). ``to_file``: the echoes, raw IQ and
     per-scatterer Doppler go to a result file block by block (``shipsim run``), so only a block of them is held
     (all echoes still, for the incoherent spectrogram)."""
     pr = cfg.processing
     length, hop, nfft = stft_parameters(pr.spectrogram_length, pr.spectrogram_hop, pr.spectrogram_nfft, npulses)
     frames = max(1, (npulses - length) // hop + 1)
     ncomp = cfg.motion.num_frequencies * ndirections
-    held = min(npulses, BLOCK_PULSES) if streamed else npulses  # pulses of echoes held per case
-    per = 1 if streamed else ncases
+    held = min(npulses, BLOCK_PULSES) if to_file else npulses  # pulses of echoes held per case
+    per = 1 if to_file else ncases
     est = {
         "echo_bytes": (npulses * ncases if pr.range_bins == "incoherent" else held * per) * nb * 16,
         "noise_bytes": min(npulses, BLOCK_PULSES) * nb * 16 * 2 if cfg.radar.noise else 0,
@@ -377,8 +377,8 @@ def backend_spec(cfg, ctx_kw):
     return BackendSpec(name=cfg.backend, cls=cls, context=ctx), [str(w.message) for w in caught]
 
 
-def plan(cfg, streamed=False):
-    """Build the cheap objects of a run and check its limits (see the module docstring); ``streamed``: the run
+def plan(cfg, to_file=False):
+    """Build the cheap objects of a run and check its limits (see the module docstring); ``to_file``: the run
     writes its echoes to a result file as it goes (``shipsim run``; see :func:`estimate`). Returns the typed
     :class:`~shipsim.pipeline.plan.Plan`."""
     from ..sea.spreading import direction_bins
@@ -413,7 +413,7 @@ def plan(cfg, streamed=False):
     cases = tuple(CaseSpec(name=n, dofs=tuple(d)) for n, d in cfg.run_cases)
     chi = math.radians(cfg.sea.heading_deg)
     ndir = direction_bins(chi, cfg.sea.spreading, cfg.sea.spreading_s, cfg.sea.num_directions)[0].size
-    est = estimate(cfg, npulses, window.num_bins, len(scat), len(cases), radar.pulse.num_samples, ndir, streamed)
+    est = estimate(cfg, npulses, window.num_bins, len(scat), len(cases), radar.pulse.num_samples, ndir, to_file)
     check_limits(est, npulses, window.num_bins, len(scat), len(cases))
     sea = build_sea_surface(cfg.sea, radar.carrier, cfg.radar.polarization, getattr(spectrum, "hs", 0.0))
     clutter, clutter_notes = build_clutter(cfg, radar, window, track, scat, spectrum)
@@ -439,15 +439,15 @@ def plan(cfg, streamed=False):
                 clutter=clutter)
 
 
-def build_motion(p, rng=None):
+def build_motion(plan, rng=None):
     """The frozen random sea seen by the ship: :class:`shipsim.motion.synthesis.MotionModel` for every DOF any
     case uses (one model; each case enables its own DOFs). ``rng``: the run's ``motion`` stream (default: a
     fresh one from the plan's seed)."""
     from ..motion.synthesis import synthesize_motion
 
-    m = p.motion
-    rng = rng if rng is not None else streams(p.seed)["motion"]
-    model = _as_config_error("motion", synthesize_motion, p.spectrum, p.rao, m.speed, m.chi, dofs=p.dofs,
+    m = plan.motion
+    rng = rng if rng is not None else streams(plan.seed)["motion"]
+    model = _as_config_error("motion", synthesize_motion, plan.spectrum, plan.rao, m.speed, m.chi, dofs=plan.dofs,
                              num_frequencies=m.num_frequencies, spreading=m.spreading, spreading_s=m.spreading_s,
                              num_directions=m.num_directions, rng=rng)
     if not (np.all(np.isfinite(model.coef)) and np.all(np.isfinite(model.omega_e))):
@@ -456,10 +456,10 @@ def build_motion(p, rng=None):
     return model
 
 
-def build_backend(p):
+def build_backend(plan):
     """The run's backend, built once (the registry's class, from the plan's
     :class:`~shipsim.backends.base.BackendContext`)."""
-    return p.backend.build()
+    return plan.backend.build()
 
 
 def sea_inputs(resolved):

@@ -14,26 +14,26 @@ import numpy as np
 from ..choices import DOFS
 
 
-def spectrogram_product(p, case):
+def spectrogram_product(plan, case):
     """Micro-Doppler spectrogram of the case (:func:`shipsim.radar.processing.spectrogram`)."""
     from ..radar.processing import spectrogram
 
-    g = p.stft
-    if p.products.range_bins == "incoherent":
-        return spectrogram(None, p.radar.prf, g.window, g.length, g.hop, g.nfft, incoherent=case.echo)
-    return spectrogram(case.slow_time, p.radar.prf, g.window, g.length, g.hop, g.nfft)
+    g = plan.stft
+    if plan.products.range_bins == "incoherent":
+        return spectrogram(None, plan.radar.prf, g.window, g.length, g.hop, g.nfft, incoherent=case.echo)
+    return spectrogram(case.slow_time, plan.radar.prf, g.window, g.length, g.hop, g.nfft)
 
 
-def range_doppler_product(p, case):
+def range_doppler_product(plan, case):
     """Range-Doppler map of the first coherent interval, or None."""
     from ..radar.processing import range_doppler
 
-    if not p.products.range_doppler or p.num_pulses < 2:
+    if not plan.products.range_doppler or plan.num_pulses < 2:
         return None
-    return range_doppler(case.first_cpi, p.radar.prf)
+    return range_doppler(case.first_cpi, plan.radar.prf)
 
 
-def metrics_product(p, case):
+def metrics_product(plan, case):
     """Micro-Doppler measures (analytic and from the spectrogram) and the motion's standard deviations."""
     from ..radar import processing
 
@@ -43,11 +43,11 @@ def metrics_product(p, case):
     disp = case.series.displacement
     for j, d in enumerate(DOFS):
         met[f"std_{d}"] = float(np.std(disp[j]))
-    if p.clutter is not None:  # signal-to-clutter and -noise ratios of the ship (radar equation)
-        met["snr_reference_db"] = reference_snr_db(p)[0]
-        met["scr_reference_db"] = p.clutter.summary["scr_reference_db"]
-        met["scr_ship_db"] = p.clutter.summary["scr_ship_db"]
-        met["cnr_db"] = p.clutter.summary["cnr_db"]
+    if plan.clutter is not None:  # signal-to-clutter and -noise ratios of the ship (radar equation)
+        met["snr_reference_db"] = reference_snr_db(plan)[0]
+        met["scr_reference_db"] = plan.clutter.summary["scr_reference_db"]
+        met["scr_ship_db"] = plan.clutter.summary["scr_ship_db"]
+        met["cnr_db"] = plan.clutter.summary["cnr_db"]
     return met
 
 
@@ -55,17 +55,17 @@ def metrics_product(p, case):
 PRODUCTS = {"spectrogram": spectrogram_product, "rd": range_doppler_product, "metrics": metrics_product}
 
 
-def alias_message(p, name, met):
+def alias_message(plan, name, met):
     """The aliasing warning of a case, or None."""
-    if met["max_abs_hz"] <= p.radar.prf / 2:
+    if met["max_abs_hz"] <= plan.radar.prf / 2:
         return None
     return (f"case {name!r}: micro-Doppler reaches {met['max_abs_hz']:.1f} Hz, beyond +-PRF/2 = "
-            f"{p.radar.prf / 2:.1f} Hz: the spectrogram aliases (raise radar.prf_hz"
-            f"{'' if p.switches.motion_compensation else ' or enable processing.motion_compensation'})")
+            f"{plan.radar.prf / 2:.1f} Hz: the spectrogram aliases (raise radar.prf_hz"
+            f"{'' if plan.switches.motion_compensation else ' or enable processing.motion_compensation'})")
 
 
-def reference_snr_db(p):
+def reference_snr_db(plan):
     """SNR [dB] of the strongest-RCS scatterer at the starting range, from the radar equation; and its index."""
-    ref_len = p.reference.two_way_length
-    i_ref = int(np.argmax(p.scatterers.rcs))
-    return float(10 * math.log10(p.radar.compressed_snr(p.scatterers.rcs[i_ref], ref_len[0] / 2))), i_ref
+    ref_len = plan.reference.two_way_length
+    i_ref = int(np.argmax(plan.scatterers.rcs))
+    return float(10 * math.log10(plan.radar.compressed_snr(plan.scatterers.rcs[i_ref], ref_len[0] / 2))), i_ref

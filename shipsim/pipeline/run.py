@@ -118,35 +118,35 @@ def run(cfg, progress=None, keep_raw=None, plan=None, sink=None):
             from ..config import validate
 
             cfg = validate(cfg)
-        plan = _build.plan(cfg, streamed=sink is not None)
+        plan = _build.plan(cfg, to_file=sink is not None)
     return execute(plan, progress=progress, keep_raw=keep_raw, sink=sink, t_start=t_start)
 
 
-def execute(p, progress=None, keep_raw=None, sink=None, t_start=None):
+def execute(plan, progress=None, keep_raw=None, sink=None, t_start=None):
     """Run a :class:`shipsim.pipeline.plan.Plan` (what :func:`run` does once it has the plan; arguments as
     there). Reads nothing but the plan."""
     t_start = time.perf_counter() if t_start is None else t_start
-    for n in p.notices:
+    for n in plan.notices:
         warnings.warn(n, NoticeWarning, stacklevel=3)
-    rngs = _build.streams(p.seed)  # fresh streams: a plan run twice gives the same result twice
-    total = p.num_pulses * len(p.cases)
+    rngs = _build.streams(plan.seed)  # fresh streams: a plan run twice gives the same result twice
+    total = plan.num_pulses * len(plan.cases)
     say = progress or (lambda done, tot, msg="": None)
     say(0, total, "building the sea and the motion model")
-    model = _build.build_motion(p, rngs["motion"])
-    say(0, total, f"building the {p.backend.name} backend")
-    backend = _build.build_backend(p)
-    want_raw = p.products.raw_iq if keep_raw is None else keep_raw
+    model = _build.build_motion(plan, rngs["motion"])
+    say(0, total, f"building the {plan.backend.name} backend")
+    backend = _build.build_backend(plan)
+    want_raw = plan.products.raw_iq if keep_raw is None else keep_raw
     timings = {"build": time.perf_counter() - t_start}
-    snr_db, i_ref = reference_snr_db(p)
-    info = {"num_pulses": p.num_pulses, "num_range_bins": p.window.num_bins, "num_scatterers": len(p.scatterers),
-            "num_components": model.num_components, "aliasing": [], "notices": list(p.notices),
-            "backend": p.backend.name, "timing_s": timings, "snr_reference_db": snr_db,
-            "reference_scatterer": i_ref, "paths_dropped": 0, "estimates": dict(p.estimates.values)}
-    if p.clutter is not None:  # the clutter cell of the ship: sigma0, area, RCS, SCR, CNR
-        info["clutter"] = dict(p.clutter.summary)
-    P, nb, N = p.num_pulses, p.window.num_bins, len(p.scatterers)
-    cpi = p.cpi_pulses
-    rb = p.products.range_bins
+    snr_db, i_ref = reference_snr_db(plan)
+    info = {"num_pulses": plan.num_pulses, "num_range_bins": plan.window.num_bins, "num_scatterers": len(plan.scatterers),
+            "num_components": model.num_components, "aliasing": [], "notices": list(plan.notices),
+            "backend": plan.backend.name, "timing_s": timings, "snr_reference_db": snr_db,
+            "reference_scatterer": i_ref, "paths_dropped": 0, "estimates": dict(plan.estimates.values)}
+    if plan.clutter is not None:  # the clutter cell of the ship: sigma0, area, RCS, SCR, CNR
+        info["clutter"] = dict(plan.clutter.summary)
+    P, num_bins, N = plan.num_pulses, plan.window.num_bins, len(plan.scatterers)
+    cpi = plan.cpi_pulses
+    rb = plan.products.range_bins
     done = [0]
 
     def inner(k):
@@ -158,18 +158,18 @@ def execute(p, progress=None, keep_raw=None, sink=None, t_start=None):
 
     keep = sink is None  # in memory, or streamed to the sink block by block
     need_echo = keep or rb == "incoherent"  # the incoherent spectrogram needs every bin of every pulse
-    nraw = nb + p.radar.pulse.num_samples - 1
+    nraw = num_bins + plan.radar.pulse.num_samples - 1
     if sink is not None:
-        sink.define(p.case_names, P, nb, N, nraw if want_raw else None, p.block_pulses)
+        sink.define(plan.case_names, P, num_bins, N, nraw if want_raw else None, plan.block_pulses)
     state = None
     per_case = []
-    for item in simulate(p, model, backend, rngs, raw_iq=want_raw, timings=timings):
+    for item in simulate(plan, model, backend, rngs, raw_iq=want_raw, timings=timings):
         if isinstance(item, CaseMotion):
-            state = CaseState(series=item.series, echo=np.zeros((P, nb), complex) if need_echo else None,
+            state = CaseState(series=item.series, echo=np.zeros((P, num_bins), complex) if need_echo else None,
                               doppler=np.zeros((P, N)) if keep else None,
                               raw=np.zeros((P, nraw), complex) if want_raw and keep else None,
                               slow_time=None if rb == "incoherent" else np.zeros(P, complex),
-                              first_cpi=np.zeros((cpi, nb), complex), stats=DopplerStats())
+                              first_cpi=np.zeros((cpi, num_bins), complex), stats=DopplerStats())
             per_case.append(state)
             continue
         b = item
@@ -181,7 +181,7 @@ def execute(p, progress=None, keep_raw=None, sink=None, t_start=None):
                 state.raw[b.sl] = b.raw
         else:
             sink.write_block(b.case, b.sl, b.echo, b.doppler, b.raw)
-        state.stats.update(b.doppler, p.scatterers.rcs)
+        state.stats.update(b.doppler, plan.scatterers.rcs)
         if state.slow_time is not None:
             state.slow_time[b.sl] = slow_time_signal(b.echo, rb)
         if b.sl.start < cpi:
@@ -190,13 +190,13 @@ def execute(p, progress=None, keep_raw=None, sink=None, t_start=None):
         done[0] += b.sl.stop - b.sl.start
         say(done[0], total, "")
     c0 = time.perf_counter()
-    info["range_gate_offset"] = p.window.offsets(P, p.block_pulses)
+    info["range_gate_offset"] = plan.window.offsets(P, plan.block_pulses)
     cases = []
-    for case, st in zip(p.cases, per_case):
+    for case, st in zip(plan.cases, per_case):
         for prod, fn in PRODUCTS.items():
-            st.products[prod] = fn(p, st)
+            st.products[prod] = fn(plan, st)
         met = st.products["metrics"]
-        msg = alias_message(p, case.name, met)
+        msg = alias_message(plan, case.name, met)
         if msg:
             warnings.warn(msg, AliasWarning, stacklevel=3)
             info["aliasing"].append(msg)
@@ -207,7 +207,7 @@ def execute(p, progress=None, keep_raw=None, sink=None, t_start=None):
     if backend.stats:
         info["traced"] = int(backend.stats.get("solves", 0))
         info["backend_stats"] = dict(backend.stats)
-    res = RunResult(p, p.t, p.window.ranges, p.scatterers, p.radar, cases, info, model, p.spectrum, p.rao)
+    res = RunResult(plan, plan.t, plan.window.ranges, plan.scatterers, plan.radar, cases, info, model, plan.spectrum, plan.rao)
     if sink is not None:
         sink.finish(res)
     timings["process"] = time.perf_counter() - c0

@@ -43,7 +43,7 @@ class CaseMotion:
     series: object
 
 
-def simulate(p, motion_model, backend, rngs, *, raw_iq=False, timings=None, progress=None):
+def simulate(plan, motion_model, backend, rngs, *, raw_iq=False, timings=None, progress=None):
     """Generator of :class:`CaseMotion` and :class:`EchoBlock` for the plan ``p`` (see the module docstring).
     ``rngs``: the run's random streams (:func:`shipsim.pipeline.plan.streams`; 'noise' and 'clutter' used here).
 
@@ -56,20 +56,20 @@ def simulate(p, motion_model, backend, rngs, *, raw_iq=False, timings=None, prog
     timings = timings if timings is not None else {}
     for k in ("motion", "paths", "echo"):
         timings.setdefault(k, 0.0)
-    radar, win, scat, t = p.radar, p.window, p.scatterers, p.t
-    nb = win.num_bins
+    radar, win, scat, t = plan.radar, plan.window, plan.scatterers, plan.t
+    num_bins = win.num_bins
     npulses = t.size
-    mocomp = p.switches.motion_compensation
-    ref_len, f_bulk = p.reference.two_way_length, p.reference.bulk_doppler
+    mocomp = plan.switches.motion_compensation
+    ref_len, f_bulk = plan.reference.two_way_length, plan.reference.bulk_doppler
     m_half = radar.pulse.response_table[1]
-    noise_on = p.switches.noise
+    noise_on = plan.switches.noise
     rng = rngs["noise"]
-    step = p.block_pulses
+    step = plan.block_pulses
     clutter = None
-    if p.clutter is not None:  # sea.clutter: off builds nothing and draws nothing
+    if plan.clutter is not None:  # sea.clutter: off builds nothing and draws nothing
         from ..clutter.source import ClutterSource
 
-        clutter = ClutterSource(p.clutter, motion_model, rngs["clutter"], radar, raw_iq=raw_iq)
+        clutter = ClutterSource(plan.clutter, motion_model, rngs["clutter"], radar, raw_iq=raw_iq)
         timings.setdefault("clutter", 0.0)
 
     def start(ci, series, s):
@@ -77,9 +77,9 @@ def simulate(p, motion_model, backend, rngs, *, raw_iq=False, timings=None, prog
         sl = slice(s, min(npulses, s + step))
         tau0 = win.block_tau0(s // step, radar.fs)  # the gate of this block
         c0 = time.perf_counter()
-        pos, vel, ref, vref, R, w = scatterer_states(p.track, series, scat.positions, sl, angular=True)
+        pos, vel, ref, vref, R, w = scatterer_states(plan.track, series, scat.positions, sl, angular=True)
         block = PoseBlock(t[sl], pos, vel, ref, vref, R, w)
-        paths = apply_rules(backend.paths(block), block, scat, radar.position, p.sea)
+        paths = apply_rules(backend.paths(block), block, scat, radar.position, plan.sea)
         if paths.scatterer_doppler is not None:  # a mesh backend reports its scatterer set's Doppler itself
             dop = np.array(paths.scatterer_doppler, dtype=float)
         else:
@@ -88,7 +88,7 @@ def simulate(p, motion_model, backend, rngs, *, raw_iq=False, timings=None, prog
             dop[:, paths.scatterer[direct]] = paths.doppler[:, direct]
         # cull what cannot reach the receive window (below the sea: gain 0; outside the window)
         d = (paths.length / C0 - tau0) * radar.fs
-        outside = (d < -m_half) | (d > nb - 1 + m_half)
+        outside = (d < -m_half) | (d > num_bins - 1 + m_half)
         if outside.any():
             paths.gain = np.where(outside, 0.0, paths.gain)
         keep = np.any(paths.gain != 0, axis=0)
@@ -99,9 +99,9 @@ def simulate(p, motion_model, backend, rngs, *, raw_iq=False, timings=None, prog
         timings["paths"] += c1 - c0
         amp = paths.gain * radar.amplitude_factor
         if raw_iq:
-            echo = raw_then_compress(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb)
+            echo = raw_then_compress(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, num_bins)
         else:
-            echo = synthesize_compressed(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, nb)
+            echo = synthesize_compressed(paths.length, amp, radar.wavelength, radar.fs, tau0, radar.pulse, num_bins)
         timings["echo"] += time.perf_counter() - c1
         return ci, s, sl, echo, dop, dropped
 
@@ -114,15 +114,15 @@ def simulate(p, motion_model, backend, rngs, *, raw_iq=False, timings=None, prog
             echo, raw = echo
         if noise_on:
             if raw_iq:  # raw IQ asked for: noise in the raw domain, filtered with the echoes
-                noise_c, noise_raw = compressed_noise(rng, b, nb, radar.pulse, radar.noise_power)
+                noise_c, noise_raw = compressed_noise(rng, b, num_bins, radar.pulse, radar.noise_power)
                 raw += noise_raw
             else:
-                noise_c = compressed_noise_fast(rng, b, nb, radar.pulse, radar.noise_power)
+                noise_c = compressed_noise_fast(rng, b, num_bins, radar.pulse, radar.noise_power)
         if noise_on:
             echo += noise_c
         if clutter is not None:  # the sea's echo, from the run's clutter stream, block by block
             c2 = time.perf_counter()
-            clut_c, clut_raw = clutter.block(t[sl], win.block_shift(s // step), nb)
+            clut_c, clut_raw = clutter.block(t[sl], win.block_shift(s // step), num_bins)
             echo += clut_c
             if raw is not None:
                 raw += clut_raw
@@ -131,7 +131,7 @@ def simulate(p, motion_model, backend, rngs, *, raw_iq=False, timings=None, prog
             from ..errors import ConfigError
 
             k = sl.start + int(np.argmax(~np.all(np.isfinite(echo), axis=1)))
-            raise ConfigError(f"ship.scatterers: the echo of case {p.cases[ci].name!r} is not finite at pulse {k} "
+            raise ConfigError(f"ship.scatterers: the echo of case {plan.cases[ci].name!r} is not finite at pulse {k} "
                               "(check the scatterer positions and RCS, the RAOs and the radar values)")
         if mocomp:
             echo = motion_compensate(echo, ref_len[sl], radar.wavelength)
@@ -141,7 +141,7 @@ def simulate(p, motion_model, backend, rngs, *, raw_iq=False, timings=None, prog
             progress(b)
         return EchoBlock(ci, sl, echo, raw, dop, dropped)
 
-    for ci, case in enumerate(p.cases):
+    for ci, case in enumerate(plan.cases):
         c0 = time.perf_counter()
         series = motion_model.with_dofs(case.dofs).synthesize(t)
         timings["motion"] += time.perf_counter() - c0
