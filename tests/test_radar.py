@@ -320,6 +320,70 @@ def test_table2_relayout_and_value_keyed_cache():
     assert t2b is not t2 and not np.array_equal(t2b, t2)
 
 
+def _cmul(ar, ai, br, bi):
+    """(ar + j ai)(br + j bi) as real and imaginary parts, in the order numba's complex product computes them
+    (numpy's own complex multiply may fuse them with FMA and round differently)."""
+    return ar * br - ai * bi, ar * bi + ai * br
+
+
+def compressed_twin(length, amp, inv_lambda, fs_over_c, d0, table2, m_half, os_, nbins, out):
+    """numpy twin of :func:`shipsim.radar._kernels.compressed` (same arguments, units and shapes): the same
+    arithmetic, one operation at a time and each output bin summed over paths in path order, so that its echoes
+    are bit-identical to the kernel's. Slow (a Python loop over pulses and paths): a reference, not a path of
+    the run (vectorised over pulses it took 0.15 s per 1000-pulse block of 100 paths, against 0.02 s for the
+    kernel and 0.45 s for numba's import and kernel load)."""
+    nq = table2.shape[1]
+    tr, ti = table2.real, table2.imag
+    outr, outi = out.real.copy(), out.imag.copy()
+    for i in range(length.shape[1]):
+        L = length[:, i]
+        cyc = L * inv_lambda
+        ph = -2.0 * math.pi * (cyc - np.floor(cyc))  # the phase modulo one wavelength [rad]
+        ar, ai = _cmul(amp[:, i].real, amp[:, i].imag, np.cos(ph), np.sin(ph))
+        d = L * fs_over_c - d0
+        mlo = np.ceil(d - m_half)
+        s = (mlo - d + m_half) * os_
+        r = np.minimum(np.floor(s), os_ - 1)
+        f = s - r
+        r, mlo = r.astype(np.int64), mlo.astype(np.int64)
+        a0r, a0i = _cmul(ar, ai, 1.0 - f, 0.0 * f)  # a complex times a real, as numba computes it
+        a1r, a1i = _cmul(ar, ai, f, 0.0 * f)
+        for p in np.nonzero(amp[:, i] != 0)[0]:
+            q0, q1 = max(0, -mlo[p]), min(nq, nbins - mlo[p])
+            if q1 <= q0:
+                continue
+            q = slice(q0, q1)
+            xr, xi = _cmul(a0r[p], a0i[p], tr[r[p], q], ti[r[p], q])
+            yr, yi = _cmul(a1r[p], a1i[p], tr[r[p] + 1, q], ti[r[p] + 1, q])
+            o = slice(mlo[p] + q0, mlo[p] + q1)
+            outr[p, o] += xr + yr
+            outi[p, o] += xi + yi
+    out[...] = outr + 1j * outi
+    return out
+
+
+def test_compressed_kernel_equals_its_numpy_twin_bit_for_bit():
+    """The compiled compressed-echo kernel against a numpy twin written from its docstring: every path (some
+    starting before bin 0, some ending past the last bin, some wholly outside, a zero amplitude), added to a
+    non-zero ``out``; bit-identical."""
+    from shipsim.radar import _kernels
+    from shipsim.radar.echo import _table2
+
+    pulse = LFMPulse(100e6, 1e-5, 120e6)  # the paper's pulse
+    t2, m, os_ = _table2(pulse)
+    rng = np.random.default_rng(7)
+    P, N, nb, d0, lam = 120, 30, 60, 250.0, 0.1
+    length = (d0 + rng.uniform(-2 * m - 5, nb + 2 * m + 5, (P, N))) * C0 / pulse.fs
+    amp = (rng.standard_normal((P, N)) + 1j * rng.standard_normal((P, N))) * 1e-6
+    amp[3, 5] = amp[:, 7] = 0
+    out0 = (rng.standard_normal((P, nb)) + 1j * rng.standard_normal((P, nb))) * 1e-7
+    args = (length, amp, 1 / lam, pulse.fs / C0, d0, t2, float(m), int(os_), nb)
+    got = _kernels.compressed(*args, out0.copy())
+    want = compressed_twin(*args, out0.copy())
+    assert np.any(got != out0)
+    assert got.tobytes() == want.tobytes()
+
+
 def _rotating_point(prf, n, amp_hz, omega, f0=0.0):
     """Slow-time signal [n] of a point whose Doppler is f0 + amp_hz sin(omega t) [Hz]: exp(j 2 pi int f dt)."""
     t = np.arange(n) / prf
