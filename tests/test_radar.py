@@ -384,6 +384,55 @@ def test_compressed_kernel_equals_its_numpy_twin_bit_for_bit():
     assert got.tobytes() == want.tobytes()
 
 
+def test_response_table_disk_cache_is_keyed_verified_and_optional(tmp_path, monkeypatch):
+    """The response table is cached on disk like numba's kernels: a second pulse of equal parameters reads the
+    file (bit-identical table, nothing computed); every field is in the key; a damaged, truncated or foreign file
+    is ignored, recomputed and replaced; an unwritable cache folder does not fail."""
+    import dataclasses
+
+    from shipsim.radar import _table_cache
+
+    monkeypatch.setenv("SHIPSIM_CACHE_DIR", str(tmp_path / "cache"))
+    computed = []
+    real = LFMPulse._compute_response_table
+    monkeypatch.setattr(LFMPulse, "_compute_response_table", lambda self: computed.append(1) or real(self))
+    base = LFMPulse(20e6, 2e-6, 24e6, "hann", oversample=16)
+    want = real(base)
+    table, m, os_ = base.response_table
+    assert computed == [1] and table.tobytes() == want[0].tobytes() and (m, os_) == want[1:]
+    path = _table_cache.cache_dir() / f"{_table_cache.key(base)}.bin"
+    assert path.is_file() and not list(path.parent.glob("*.tmp"))
+    hit = LFMPulse(20e6, 2e-6, 24e6, "hann", oversample=16).response_table
+    assert computed == [1] and hit[0].tobytes() == want[0].tobytes() and hit[1:] == want[1:]
+    # every field is part of the key
+    changes = {"bandwidth": 21e6, "width": 2.1e-6, "fs": 25e6, "window": "hamming", "edge_fraction": 0.1,
+               "floor_db": -60.0, "oversample": 32}
+    assert set(changes) == {f.name for f in dataclasses.fields(LFMPulse)}
+    keys = {_table_cache.key(dataclasses.replace(base, **{k: v})) for k, v in changes.items()}
+    assert len(keys) == len(changes) and _table_cache.key(base) not in keys
+    # damaged files are never trusted
+    good = path.read_bytes()
+    other = LFMPulse(20e6, 2e-6, 24e6, "taylor", oversample=16)
+    flipped = bytearray(good)
+    flipped[-5] ^= 1
+    for bad in (bytes(flipped), good[:-16], good[:40], b"", b"junk" + good[4:]):
+        path.write_bytes(bad)
+        n = len(computed)
+        got = LFMPulse(20e6, 2e-6, 24e6, "hann", oversample=16).response_table
+        assert len(computed) == n + 1 and got[0].tobytes() == want[0].tobytes()
+        assert path.read_bytes() == good  # replaced by a good file
+    foreign = _table_cache.cache_dir() / f"{_table_cache.key(other)}.bin"
+    foreign.write_bytes(good)  # a valid file under another pulse's name
+    n = len(computed)
+    assert not np.array_equal(other.response_table[0][: want[0].size], want[0]) and len(computed) == n + 1
+    # an unwritable cache folder (its parent is a file): computed, not cached, no error
+    (tmp_path / "file").write_text("x")
+    monkeypatch.setenv("SHIPSIM_CACHE_DIR", str(tmp_path / "file" / "cache"))
+    n = len(computed)
+    assert LFMPulse(20e6, 2e-6, 24e6, "hann", oversample=16).response_table[0].tobytes() == want[0].tobytes()
+    assert len(computed) == n + 1 and _table_cache.store(base, want) is None
+
+
 def _rotating_point(prf, n, amp_hz, omega, f0=0.0):
     """Slow-time signal [n] of a point whose Doppler is f0 + amp_hz sin(omega t) [Hz]: exp(j 2 pi int f dt)."""
     t = np.arange(n) / prf

@@ -150,7 +150,21 @@ class LFMPulse:
         computed from the sampled pulse by the same :meth:`compress` as raw-IQ processing, for every fractional
         delay j / oversample. M is the smallest half span beyond which the response stays below ``floor_db``
         relative to its peak, so the direct synthesis skips only sidelobes below that floor.
+
+        Cached on disk (:mod:`shipsim.radar._table_cache`: keyed by every field and this code, verified on
+        read), so a later process reads it instead of computing it (about 0.06 s for the paper's pulse).
         """
+        from . import _table_cache
+
+        hit = _table_cache.load(self)
+        if hit is not None:
+            return hit
+        value = self._compute_response_table()
+        _table_cache.store(self, value)
+        return value
+
+    def _compute_response_table(self):
+        """The table of :attr:`response_table`, computed (no cache)."""
         n = self.num_samples
         os_ = self.oversample
         k0 = n + 2
