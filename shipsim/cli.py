@@ -1,4 +1,4 @@
-"""Command line: ``shipsim run | validate | plot | config | bench | results | rao | scene``.
+"""Command line: ``shipsim run | validate | plot | config | backends | bench | rao | scene | sweep | sweep-report``.
 
 Bad input prints one line ``shipsim: error: ...`` naming the key or file and the value, and exits with code 2, before
 the first pulse; Ctrl-C exits with 130 and leaves no partial output. Each warning is shown once, on one line.
