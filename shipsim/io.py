@@ -1,7 +1,16 @@
 """Result files: one self-describing NetCDF-4/HDF5 file per run, written atomically, never overwritten silently.
 
 Variable names, units and long names are defined once, in :data:`VARIABLES`. Complex echoes are stored as real and
-imaginary parts (``echo_re``, ``echo_im``) so MATLAB's ``ncread`` and any netCDF reader can open them.
+imaginary parts (``echo_re``, ``echo_im``) so MATLAB's ``ncread`` and any netCDF reader (xarray included) can open
+them.
+
+* **One writer**: :class:`ResultWriter` writes every result file, streamed block by block by ``shipsim run``
+  (``run(cfg, sink=writer)``) or from a run held in memory (:func:`write_result`, which feeds it the same
+  blocks).
+* **One reader**: :class:`ResultView` opens every result file (read-only, reading only what is indexed): the
+  figures and ``shipsim plot`` index it directly; :func:`open_result` is the same, and :func:`read_result`
+  loads one into an xarray Dataset through it.
+* :func:`to_dataset` builds the xarray Dataset of a run in memory (the Python API; no file).
 """
 
 from __future__ import annotations
@@ -146,8 +155,9 @@ def to_dataset(result):
 
 
 class ResultWriter:
-    """A result file written while the run goes: echoes and per-scatterer Doppler block by block (chunked,
-    compressed float32), the products at the end; the file appears under its name only when complete
+    """The one writer of result files: echoes and per-scatterer Doppler block by block while the run goes (chunked,
+    compressed float32), the products at the end (:func:`write_result` feeds it a run held in memory the same
+    way); the file appears under its name only when complete
     (:func:`atomic_write`'s rules: never over an existing file without ``overwrite``; Ctrl-C leaves nothing).
 
     Use: ``with ResultWriter(path, overwrite) as w: run(cfg, sink=w)``; the orchestrator calls :meth:`define`,
@@ -309,15 +319,6 @@ def _publish(tmp, path, overwrite):
     os.unlink(tmp)
 
 
-def encoding(ds):
-    """NetCDF encoding: zlib-compressed (level 1, shuffled) data variables, chunked by case and slow-time blocks."""
-    enc = {}
-    for name, var in ds.data_vars.items():
-        if var.ndim >= 1 and var.size > 1024:
-            enc[name] = {"zlib": True, "complevel": 1, "shuffle": True}
-    return enc
-
-
 def check_writable(path, overwrite):
     """Refuse to overwrite an existing file unless ``overwrite`` (one-line error)."""
     path = Path(path)
@@ -413,15 +414,24 @@ def atomic_write(path, writer, overwrite=False):
     return path
 
 
-def write_dataset(ds, path, overwrite=False):
-    """Write a result Dataset as NetCDF-4 (compressed), atomically. Returns the path."""
-    return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding(ds)), overwrite)
-
-
 def write_result(result, path, overwrite=False):
-    """Write the run's NetCDF file atomically. Returns the path."""
-    ds = to_dataset(result)
-    return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding(ds)), overwrite)
+    """Write the result file of a run held in memory (a :class:`shipsim.scenario.RunResult` whose cases keep their
+    echoes), through :class:`ResultWriter` block by block as ``shipsim run`` streams it: the same file, atomic,
+    refused over an existing one unless ``overwrite``. Returns the path."""
+    cases = result.cases
+    if cases[0].echo is None or cases[0].doppler is None:
+        raise ValueError("result: its echoes were streamed to a file; open that file with read_result")
+    npulses = len(result.t)
+    block = int(getattr(result.plan, "block_pulses", 1000))
+    raw = cases[0].raw
+    with ResultWriter(path, overwrite) as w:
+        w.define([c.name for c in cases], npulses, len(result.ranges), len(result.scatterers),
+                 None if raw is None else raw.shape[1], block)
+        for k, c in enumerate(cases):
+            for start in range(0, npulses, block):
+                sl = slice(start, min(npulses, start + block))
+                w.write_block(k, sl, c.echo[sl], c.doppler[sl], None if c.raw is None else c.raw[sl])
+        return w.finish(result)
 
 
 def _decode(a):
@@ -452,9 +462,10 @@ class _Variable:
 
 
 class ResultView:
-    """A result file opened read-only without xarray (what the figures of ``shipsim run`` and ``shipsim plot``
-    need, at a fraction of xarray's import time): ``view["name"][index].values``, ``view["name"].values``,
-    ``view.sizes``, ``view.attrs``, ``"name" in view``, ``view.coords``. Reads only what is indexed."""
+    """A result file opened read-only: the one reader of result files (the figures of ``shipsim run``,
+    ``shipsim plot`` and :func:`read_result` go through it), without xarray: ``view["name"][index].values``,
+    ``view["name"].values``, ``view.sizes``, ``view.attrs``, ``"name" in view``, ``view.coords``,
+    :meth:`to_dataset`. Reads only what is indexed. A context manager (closes the file)."""
 
     def __init__(self, path):
         import h5netcdf
@@ -470,9 +481,28 @@ class ResultView:
         return name in self._f.variables
 
     @property
+    def variables(self):
+        """Names of every stored variable."""
+        return list(self._f.variables)
+
+    @property
     def coords(self):
+        """Coordinate names: the dimension variables and the auxiliary coordinates (global ``coordinates``)."""
         aux = str(self.attrs.get("coordinates", "")).split()
         return set(self.sizes) & set(self._f.variables) | set(aux)
+
+    def to_dataset(self):
+        """Everything in the file as an xarray Dataset, loaded into memory (variables with their dims and
+        attributes, the coordinates as coordinates, the global attributes but ``coordinates``)."""
+        import xarray as xr
+
+        coords = self.coords
+        data, co = {}, {}
+        for name in self.variables:
+            v = self[name]
+            (co if name in coords else data)[name] = xr.Variable(v.dims, v.values, v.attrs)
+        attrs = {k: v for k, v in self.attrs.items() if k != "coordinates"}
+        return xr.Dataset(data, coords=co, attrs=attrs)
 
     def close(self):
         self._f.close()
@@ -486,15 +516,11 @@ class ResultView:
 
 
 def open_result(path):
-    """Open a result file lazily with xarray (a context manager; data is read when indexed)."""
-    import xarray as xr
-
-    return xr.open_dataset(path, engine="h5netcdf")
+    """Open a result file read-only (:class:`ResultView`; a context manager, data read when indexed)."""
+    return ResultView(path)
 
 
 def read_result(path):
-    """Open a result file with xarray (loaded into memory)."""
-    import xarray as xr
-
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
-        return ds.load()
+    """A result file as an xarray Dataset, loaded into memory (read through :class:`ResultView`)."""
+    with ResultView(path) as v:
+        return v.to_dataset()

@@ -23,16 +23,55 @@ def test_result_file_round_trip(tmp_path):
     assert list(ds["scatterer_label"].values[:2]) == list(res.scatterers.labels[:2])
 
 
+def test_one_writer_one_reader_and_the_file_stays_xarray_readable(tmp_path):
+    """write_result (a run in memory) and a streamed run write the same file through ResultWriter; read_result
+    (through ResultView) gives what to_dataset holds in memory and what xarray reads from the file itself; the
+    file is refused over an existing one without overwrite, and replaced with it."""
+    import pytest
+    import xarray as xr
+
+    from shipsim.errors import ShipsimError
+    from shipsim.pipeline.run import run
+
+    cfg = quick_config({"duration_s": 1.5, "radar": {"prf_hz": 1000.0}, "outputs": {"figures": False,
+                                                                                     "raw_iq": True}})
+    res = scenario.run(cfg)
+    mem = io.to_dataset(res)
+    io.write_result(res, tmp_path / "mem.nc")
+    with io.ResultWriter(tmp_path / "s.nc") as w:  # 1500 pulses: one whole chunk of 1000 and a partial one
+        run(cfg, sink=w)
+    a, b = io.read_result(tmp_path / "mem.nc"), io.read_result(tmp_path / "s.nc")
+    with xr.open_dataset(tmp_path / "s.nc", engine="h5netcdf") as x:
+        x = x.load()
+    assert set(a.variables) == set(b.variables) == set(mem.variables) == set(x.variables)
+    assert set(a.coords) == set(b.coords) == set(mem.coords) == set(x.coords)
+    for name in mem.variables:
+        for ds in (a, b, x):
+            np.testing.assert_array_equal(ds[name].values, mem[name].values, err_msg=name)
+            assert ds[name].dims == mem[name].dims, name
+            assert ds[name].attrs.get("units") == mem[name].attrs.get("units"), name
+            assert ds[name].attrs.get("long_name") == mem[name].attrs.get("long_name"), name
+    for ds in (a, b, x):
+        assert set(ds.attrs) == set(mem.attrs)
+        assert ds.attrs["resolved_config_json"] == mem.attrs["resolved_config_json"]
+    with pytest.raises(ShipsimError, match="exists; pass --overwrite"):
+        io.write_result(res, tmp_path / "mem.nc")
+    (tmp_path / "old.nc").write_text("old")
+    io.write_result(res, tmp_path / "old.nc", overwrite=True)
+    np.testing.assert_array_equal(io.read_result(tmp_path / "old.nc")["echo_re"].values, mem["echo_re"].values)
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
 def test_streamed_file_equals_the_in_memory_file(tmp_path):
     """Whole-chunk blocks are deflated in background threads and stored with direct chunk writes; the file reads
-    back exactly as the in-memory writer's, and each chunk holds the bytes HDF5's own filters would store."""
+    back exactly as the in-memory run holds it, and each chunk holds the bytes HDF5's own filters would store."""
     import h5py
 
     from shipsim.pipeline.run import run
 
     cfg = quick_config({"duration_s": 2.5, "radar": {"prf_hz": 1000.0}, "outputs": {"figures": False,
                                                                                      "raw_iq": True}})
-    mem = io.read_result(io.write_result(scenario.run(cfg), tmp_path / "mem.nc"))
+    mem = io.to_dataset(scenario.run(cfg))
     with io.ResultWriter(tmp_path / "s.nc") as w:  # 2500 pulses: two whole chunks of 1000 and a partial one
         run(cfg, sink=w)
     st = io.read_result(tmp_path / "s.nc")
