@@ -1,0 +1,308 @@
+"""ISAR (shipsim.isar) against the truth and against identities.
+
+The echoes here are made independently of shipsim.isar: scatterers turned by scipy's Rotation about a known
+rotation vector, their exact two-way lengths put through the compressed-echo synthesis of shipsim.radar.echo.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.signal import resample
+from scipy.spatial.transform import Rotation
+
+from shipsim.constants import C0
+from shipsim.isar import compensation as comp
+from shipsim.isar import formation, metrics, scaling, selection, truth
+from shipsim.radar.echo import synthesize_compressed
+from shipsim.radar.waveform import LFMPulse, window_broadening
+
+PRF = 500.0
+CARRIER = 9.4e9
+LAM = C0 / CARRIER
+B = 300e6
+FS = 360e6
+SPACING = C0 / (2 * FS)
+RADAR = np.array([0.0, 0.0, 20.0])
+#: scatterers each alone in its range bin at broadside-to-x (one per bin: what PGA and DSA assume)
+LADDER = np.array([[x, 4.0 * (-1) ** i, 1.0 + (i % 3)] for i, x in enumerate(np.arange(-18, 19, 3.0))])
+#: a ship-like set: two per range bin and a mast top
+GRID = np.array([[x, y, z] for x in (-18, -9, 0, 9, 18) for y, z in ((-4, 1), (4, 3))] + [[0, 0, 8.0]])
+
+
+def point_ship(angle=None, omega=(0, 0, 0.03), n=256, body=GRID, vref=(0, 0, 0), walk=None, phase_err=None,
+               amp=None, window="hann", prf=PRF, ref0=(5000.0, 0, 0), nb=192):
+    """Echoes of body points turned about a fixed axis: angle(t) [rad] (default omega t, steady), axis omega/|omega|."""
+    t = np.arange(n) / prf
+    axis = np.asarray(omega, float) / np.linalg.norm(omega)
+    ang = (np.linalg.norm(omega) * (t - t[n // 2])) if angle is None else angle(t)
+    rot = Rotation.from_rotvec(np.outer(ang, axis)).as_matrix()
+    rate = np.gradient(ang, t) if angle is not None else np.full(n, np.linalg.norm(omega))
+    ref = np.asarray(ref0)[None] + np.outer(t, vref)
+    pos = ref[:, None, :] + np.einsum("pij,nj->pni", rot, body)
+    L = 2 * np.linalg.norm(pos - RADAR, axis=2)
+    if walk is not None:
+        L = L + 2 * walk[:, None]
+    lo = np.linalg.norm(np.asarray(ref0) - RADAR) - 40
+    a = np.ones(L.shape, complex) if amp is None else np.broadcast_to(np.asarray(amp, complex), L.shape).copy()
+    if phase_err is not None:
+        a = a * np.exp(1j * phase_err)[:, None]
+    echo = synthesize_compressed(L, a, LAM, FS, 2 * lo / C0, LFMPulse(B, 1e-6, FS, window), nb)
+    return dict(t=t, echo=echo, ranges=lo + np.arange(nb) * SPACING, Lref=2 * np.linalg.norm(ref - RADAR, axis=1),
+                pos=pos, ref=ref, rot=rot, omega=rate[:, None] * axis[None, :])
+
+
+def ideal(d):
+    return comp.ideal_compensation(d["echo"], d["Lref"], LAM, SPACING)[0]
+
+
+def wrapped_residual_rms(est, err):
+    """rms [rad] of est - err modulo 2 pi, after removing the best constant and linear phase (they only move the
+    image)."""
+    c = np.exp(1j * (np.asarray(est) - np.asarray(err)))
+    n = c.size
+    f = np.fft.fft(c, 64 * n)
+    a = 2 * math.pi * int(np.argmax(np.abs(f))) / (64 * n)
+    z = c * np.exp(-1j * a * np.arange(n))
+    z *= np.exp(-1j * np.angle(z.sum()))
+    return float(np.sqrt(np.mean(np.angle(z) ** 2)))
+
+
+# -- the truth ------------------------------------------------------------------------------------------------
+def test_every_peak_within_one_resolution_cell_of_its_prediction():
+    d = point_ship(omega=(0, 0, 0.05), vref=(3.0, 1.0, 0.0))
+    tr = truth.window_truth(d["t"], d["omega"], d["ref"], d["rot"], d["pos"], RADAR, LAM)
+    assert tr.view == "top"
+    f, img = formation.range_doppler_image(ideal(d), PRF, "hann", 4 * 256)
+    power = np.abs(img) ** 2
+    x_axis = formation.cross_range_axis(f, tr.omega_eff_magnitude, LAM)
+    range_cell = window_broadening("hann") * C0 / (2 * B)
+    cross_cell = window_broadening("hann") * tr.cross_range_resolution
+    assert tr.cross_range_resolution == pytest.approx(LAM / (2 * 0.05 * 256 / PRF), rel=1e-3)
+    for r_i, x_i in zip(tr.range, tr.cross_range):
+        kr = int(np.argmin(abs(d["ranges"] - r_i)))
+        kf = int(np.argmin(abs(x_axis - x_i)))
+        span_f = int(2 * cross_cell / (x_axis[1] - x_axis[0]))
+        box = power[kf - span_f:kf + span_f + 1, kr - 4:kr + 5]
+        a, b = np.unravel_index(int(np.argmax(box)), box.shape)
+        assert abs(d["ranges"][kr - 4 + b] - r_i) < range_cell
+        assert abs(x_axis[kf - span_f + a] - x_i) < cross_cell
+        # and it is a real peak: 10 dB above the image's median level
+        assert box[a, b] > 10 * np.median(power)
+
+
+def test_resolutions_are_c_over_2b_and_lambda_over_2_dtheta():
+    body = np.array([[0.0, 0.0, 3.0]])
+    d = point_ship(omega=(0, 0, 0.04), body=body)
+    tr = truth.window_truth(d["t"], d["omega"], d["ref"], d["rot"], d["pos"], RADAR, LAM)
+    n = 256
+    f, img = formation.range_doppler_image(ideal(d), PRF, "rect", 64 * n)
+    k = np.unravel_index(int(np.argmax(np.abs(img))), img.shape)
+
+    def width(cut, step):
+        p = np.abs(cut) ** 2
+        p = p / p.max()
+        above = np.flatnonzero(p >= 0.5)
+        return (above.max() - above.min()) * step
+
+    w_cross = width(img[:, k[1]], (f[1] - f[0]) * LAM / (2 * tr.omega_eff_magnitude))
+    assert w_cross == pytest.approx(window_broadening("rect") * tr.cross_range_resolution, rel=0.03)
+    up = 32
+    cut = resample(img[k[0]], img.shape[1] * up)
+    w_range = width(cut, SPACING / up)
+    assert w_range == pytest.approx(window_broadening("hann") * C0 / (2 * B), rel=0.03)
+
+
+def _series(dof, amplitude, period, n, prf, course):
+    """A MotionSeries of one angular DOF, sinusoidal; the window at its fastest (zero crossing of the angle)."""
+    from shipsim.choices import DOFS
+    from shipsim.motion.synthesis import MotionSeries
+
+    t = np.arange(n) / prf
+    w = 2 * math.pi / period
+    disp, vel, acc = np.zeros((6, n)), np.zeros((6, n)), np.zeros((6, n))
+    j = DOFS.index(dof)
+    ph = w * (t - t[n // 2])
+    disp[j], vel[j], acc[j] = amplitude * np.sin(ph), amplitude * w * np.cos(ph), -amplitude * w * w * np.sin(ph)
+    return MotionSeries(t, disp, vel, acc, (dof,))
+
+
+@pytest.mark.parametrize("dof,aspect,view,axis", [
+    ("yaw", "broadside", "top", 2), ("yaw", "bow", "top", 2),
+    ("roll", "broadside", "side", 0), ("roll", "bow", "none", None),
+    ("pitch", "broadside", "none", None), ("pitch", "bow", "side", 1)])
+def test_view_type_and_image_normal_for_one_rotation(dof, aspect, view, axis):
+    from shipsim.ship.kinematics import ShipTrack
+
+    course = math.pi / 2 if aspect == "broadside" else math.pi  # course 90: broadside; 180: bow-on
+    track = ShipTrack((5000.0, 0.0, 0.0), course, 0.0)
+    series = _series(dof, math.radians(3.0), 8.0, 512, PRF, course)
+    tr = truth.truth_from_motion(track, series, GRID, RADAR, LAM, 0, 512)
+    assert tr.view == view
+    if axis is None:  # the rotation is (nearly) along the line of sight: pitch broadside, roll bow-on
+        assert tr.omega_eff_magnitude < 0.05 * np.linalg.norm(tr.omega)
+        return
+    body_axis = np.eye(3)[axis]
+    R = np.array([[math.cos(course), -math.sin(course), 0], [math.sin(course), math.cos(course), 0], [0, 0, 1]])
+    assert abs(tr.normal @ (R @ body_axis)) > 0.99
+    w, half = 2 * math.pi / 8.0, 0.5 * 512 / PRF  # the mean rate over the window: amplitude w sinc(w T / 2)
+    assert tr.omega_eff_magnitude == pytest.approx(math.radians(3.0) * w * math.sin(w * half) / (w * half), rel=0.01)
+    # the predicted Doppler, scaled from the window's mean rate to the centre's (A w), is the exact Doppler at the
+    # centre: -(2/lambda) dR/dt of each scatterer relative to the reference point, from its own velocity
+    at_centre = tr.doppler * (math.radians(3.0) * w / tr.omega_eff_magnitude)
+    np.testing.assert_allclose(at_centre, tr.doppler_exact, rtol=5e-3, atol=1e-3 * np.abs(tr.doppler_exact).max())
+
+
+def test_omega_eff_recovered_from_the_chirp_rates():
+    for w in (0.04, 0.06):
+        d = point_ship(omega=(0, 0, w), n=512)
+        est, det = scaling.omega_from_chirp_rates(ideal(d), PRF, d["ranges"], LAM)
+        assert est == pytest.approx(w, rel=0.04), det["slope"]
+
+
+# -- autofocus and range alignment --------------------------------------------------------------------------------
+def _smooth_error(n, scale=1.0):
+    u = np.linspace(-1, 1, n)
+    return scale * (4 * u ** 2 + 2 * u ** 3 + 1.0 * np.sin(2 * math.pi * 1.3 * u))
+
+
+@pytest.mark.parametrize("method", ["dominant", "pga", "min_entropy"])
+def test_autofocus_removes_an_injected_smooth_phase_error(method):
+    n = 256
+    err = _smooth_error(n)
+    amp = np.ones(len(LADDER))
+    amp[len(LADDER) // 2] = 3.0  # a dominant scatterer, as the ramp of a landing craft
+    d = point_ship(omega=(0, 0, 0.03), body=LADDER, phase_err=err, amp=amp)
+    x = ideal(d)
+    est = {"dominant": lambda: comp.dominant_scatterer(x)[0], "pga": lambda: comp.phase_gradient_autofocus(x)[0],
+           "min_entropy": lambda: comp.min_entropy_autofocus(x, "free", maxiter=100)}[method]()
+    before = wrapped_residual_rms(np.zeros(n), err)
+    after = wrapped_residual_rms(est, err)
+    assert after < 0.25 * before, (before, after)
+    ic_err = metrics.contrast(formation.range_doppler_image(x, PRF)[1])
+    ic_foc = metrics.contrast(formation.range_doppler_image(comp.apply_phase(x, est), PRF)[1])
+    clean = point_ship(omega=(0, 0, 0.03), body=LADDER, amp=amp)
+    ic_ideal = metrics.contrast(formation.range_doppler_image(ideal(clean), PRF)[1])
+    assert ic_foc > 1.5 * ic_err
+    assert ic_foc > 0.9 * ic_ideal
+
+
+def test_polynomial_min_entropy_recovers_a_polynomial_error():
+    n = 256
+    u = np.linspace(-1, 1, n)
+    err = 5 * u ** 2 - 2 * u ** 3 + 1.5 * u ** 4
+    d = point_ship(omega=(0, 0, 0.03), body=LADDER, phase_err=err)
+    est = comp.min_entropy_autofocus(ideal(d), "polynomial", order=4)
+    assert wrapped_residual_rms(est, err) < 0.1 * wrapped_residual_rms(np.zeros(n), err)
+
+
+def test_entropy_gradient_is_the_derivative():
+    rng = np.random.default_rng(3)
+    y = rng.standard_normal((64, 5)) + 1j * rng.standard_normal((64, 5))
+    phi = rng.uniform(-1, 1, 64)
+    h, g = comp._image_entropy_and_gradient(y, phi, 128)
+    eps = 1e-6
+    for k in (0, 17, 63):
+        e = np.zeros(64)
+        e[k] = eps
+        hp = comp._image_entropy_and_gradient(y, phi + e, 128)[0]
+        hm = comp._image_entropy_and_gradient(y, phi - e, 128)[0]
+        assert g[k] == pytest.approx((hp - hm) / (2 * eps), rel=1e-5, abs=1e-9)
+    # and it is the entropy of the image
+    img = np.fft.fft(y * np.exp(1j * phi)[:, None], 128, axis=0)
+    assert h == pytest.approx(metrics.shannon_entropy(img), rel=1e-12)
+
+
+@pytest.mark.parametrize("method", ["correlation", "entropy"])
+@pytest.mark.parametrize("body", ["ladder", "grid"])
+def test_range_alignment_recovers_an_injected_range_walk(method, body):
+    n = 256
+    u = np.linspace(-1, 1, n)
+    walk_bins = 4 * u ** 2 + 3 * u + 0.7 * np.sin(2 * math.pi * 1.5 * u)
+    d = point_ship(omega=(0, 0, 0.03), body=LADDER if body == "ladder" else GRID, walk=walk_bins * SPACING)
+    est = comp.align_correlation(d["echo"]) if method == "correlation" else comp.align_entropy(d["echo"])
+    r = (est - est.mean()) - (walk_bins - walk_bins.mean())
+    assert math.sqrt(np.mean(r ** 2)) < 0.4, method
+    # removing it puts every scatterer back in one bin: the mean profile sharpens
+    before = comp.profile_entropy(np.abs(d["echo"]).mean(axis=0))
+    after = comp.profile_entropy(np.abs(comp.shift_range(d["echo"], est)).mean(axis=0))
+    assert after < before - 0.3
+
+
+def test_shift_range_moves_a_profile_by_a_fractional_bin():
+    d = point_ship(omega=(0, 0, 1e-6), body=np.array([[0.0, 0.0, 0.0]]), n=2)
+    e = d["echo"][:1]
+    moved = comp.shift_range(np.vstack([e, e]), np.array([0.0, -2.5]))  # out[k] = in[k - 2.5]: 2.5 bins further
+    up = 64
+    k0 = np.argmax(np.abs(resample(moved[0], moved.shape[1] * up)))
+    k1 = np.argmax(np.abs(resample(moved[1], moved.shape[1] * up)))
+    assert (k1 - k0) / up == pytest.approx(2.5, abs=0.05)
+
+
+# -- metrics ------------------------------------------------------------------------------------------------------
+def test_contrast_and_renyi2_identity():
+    rng = np.random.default_rng(0)
+    for shape in ((64, 32), (200, 7)):
+        img = rng.standard_normal(shape) + 1j * rng.standard_normal(shape)
+        img[3, 3] = 30.0
+        n = img.size
+        ic, h2 = metrics.contrast(img), metrics.renyi_entropy(img, 2)
+        assert ic ** 2 == pytest.approx(n * math.exp(-h2) - 1, rel=1e-12)
+    flat = np.ones((16, 16))
+    assert metrics.shannon_entropy(flat) == pytest.approx(math.log(256), rel=1e-12)
+    assert metrics.renyi_entropy(flat, 3.0) == pytest.approx(math.log(256), rel=1e-12)
+    assert metrics.contrast(flat) == 0.0
+    assert metrics.renyi_entropy(img, 1.0) == metrics.shannon_entropy(img)
+
+
+@pytest.mark.parametrize("window", sorted(metrics.WINDOW_PSLR_DB))
+def test_point_spread_sidelobes_of_each_window(window):
+    n = 256
+    m = np.arange(n)
+    x = np.exp(2j * math.pi * 37.3 * m / n)[:, None] * np.ones((1, 3))
+    f, img = formation.range_doppler_image(x, PRF, window, 32 * n)
+    pslr, islr = metrics.sidelobe_ratios(img[:, 1])
+    tol = {"taylor": 0.6, "blackmanharris": 1.0}.get(window, 0.1)
+    assert pslr == pytest.approx(metrics.WINDOW_PSLR_DB[window], abs=tol)
+    assert f[int(np.argmax(np.abs(img[:, 1])))] == pytest.approx(37.3 * PRF / n, abs=PRF / (32 * n))
+    assert np.abs(img[:, 1]).max() == pytest.approx(1.0, rel=1e-3)  # a unit tone gives a unit peak
+    if window == "rect":
+        assert islr == pytest.approx(-9.68, abs=0.15)
+
+
+# -- formation ----------------------------------------------------------------------------------------------------
+def test_rid_follows_a_chirping_scatterer():
+    n, prf = 512, PRF
+    t = np.arange(n) / prf
+    f0, mu = -40.0, 150.0  # [Hz], [Hz/s]: 77 Hz over the window
+    x = np.exp(2j * math.pi * (f0 * t + 0.5 * mu * t ** 2))[:, None] * np.ones((1, 2))
+    f, centres, frames = formation.range_instantaneous_doppler(x, prf, 64, 32, "hann", 256)
+    peak = f[np.argmax(np.abs(frames[:, :, 0]), axis=1)]
+    np.testing.assert_allclose(peak, f0 + mu * centres / prf, atol=prf / 64)
+    cs = np.array([100, 256, 400])
+    fw, pw = formation.spwvd_image(x, prf, cs, lag_length=63, smooth_length=5, nfft=1024)
+    peak_w = fw[np.argmax(pw[:, :, 0], axis=1)]
+    np.testing.assert_allclose(peak_w, f0 + mu * cs / prf, atol=prf / 1024 * 2)
+
+
+# -- window selection -----------------------------------------------------------------------------------------------
+def test_max_contrast_window_is_where_the_rotation_is_large_and_steady():
+    prf, n = 250.0, 2500  # 10 s
+    period, amp = 8.0, math.radians(4.0)
+    angle = lambda t: amp * np.sin(2 * math.pi * (t - 1.0) / period)  # fastest at t = 1 s and 5 s, stalls at 3, 7, 9
+    d = point_ship(angle=angle, omega=(0, 0, 1), n=n, prf=prf, body=LADDER)
+    x = ideal(d)
+    s, L, c = selection.select_max_contrast(x, prf, 96, 512, hop=32)
+    starts, ic = selection.contrast_scan(x, prf, [96, 128, 192, 256, 384, 512], 8)
+    assert c >= 0.97 * np.nanmax(ic)
+    rate = np.abs(d["omega"][:, 2])
+    seg = rate[s:s + L]
+    assert seg.mean() > 0.75 * rate.max()  # large ...
+    assert seg.std() / seg.mean() < 0.2  # ... and steady
+    # the rule from the motion picks a window about a rate maximum too
+    s2, score = selection.select_by_motion(d["omega"], 256, hop=8, max_variation=0.1)
+    tc = (s2 + 128) / prf
+    assert min(abs(tc - 1.0), abs(tc - 5.0), abs(tc - 9.0)) < 0.5
+    assert selection.fixed_window(2.0, 1.0, prf, n) == (500, 250)
+    with pytest.raises(ValueError, match="start_s"):
+        selection.fixed_window(9.5, 1.0, prf, n)
