@@ -29,6 +29,11 @@ def pyplot():
 
 #: resolution of the saved figures [dots per inch]
 DPI = 110
+#: PNG encoder options (PIL): zlib level 1 encodes the three figures of a run in about 0.09 s against 0.15 s at the
+#: default level 6, for files about 1.1x larger
+PNG_OPTIONS = {"compress_level": 1}
+#: most major ticks per axis (fewer tick objects and labels to build, measure and draw; each costs ~1-2 ms)
+MAX_TICKS = 5
 
 
 def new_figure(figsize):
@@ -45,10 +50,37 @@ def save_figure(fig, path, overwrite=False):
     """Save ``fig`` as PNG atomically (never over an existing file unless ``overwrite``); a pyplot figure is
     closed."""
     try:
-        return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=DPI, format="png"), overwrite)
+        return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=DPI, format="png", pil_kwargs=PNG_OPTIONS),
+                            overwrite)
     finally:
         if getattr(fig.canvas, "manager", None) is not None:
             pyplot().close(fig)
+
+
+def _light(ax, x=True, y=True):
+    """At most :data:`MAX_TICKS` + 1 major ticks on the axes' x and/or y axis (round steps)."""
+    from matplotlib.ticker import MaxNLocator
+
+    for on, axis in ((x, ax.xaxis), (y, ax.yaxis)):
+        if on:
+            axis.set_major_locator(MaxNLocator(MAX_TICKS, steps=[1, 2, 2.5, 5, 10]))
+
+
+def _title(ax, text):
+    """The axes title (9 pt), placed at y = 1.0 explicitly: where matplotlib's automatic placement puts it when
+    nothing is above the axes, without its measuring every y tick label of the axes on each draw."""
+    ax.set_title(text, fontsize=9, y=1.0)
+
+
+def _colorbar(fig, im, ax, label, vmin):
+    """A colorbar in a slot cut from the right of ``ax`` (the layout is fixed: no gridspec re-layout), ticks every
+    10 or 20 dB from ``vmin`` [dB] to 0."""
+    box = ax.get_position()
+    w = box.width
+    ax.set_position([box.x0, box.y0, w * 0.86, box.height])
+    cax = fig.add_axes([box.x0 + w * 0.885, box.y0, w * 0.03, box.height])
+    step = 10.0 if vmin >= -40 else 20.0
+    return fig.colorbar(im, cax=cax, label=label, ticks=np.arange(vmin, 0.0 + step / 2, step))
 
 
 def _image(ax, x, y, c, vmin, cmap=None):
@@ -75,9 +107,10 @@ def _config(ds):
     return json.loads(ds.attrs["resolved_config_json"])
 
 
-def _spec_panel(ax, ds, k, title, dyn_db=40.0):
+def _spec_panel(ax, ds, k, title, dyn_db=40.0, legend=True, xlabel=True):
     """Spectrogram of case ``k`` in dB relative to its own peak, the analytic micro-Doppler of the three
-    scatterers of largest spread overlaid (white)."""
+    scatterers of largest spread overlaid (white; named in a legend when ``legend``); the time axis labelled when
+    ``xlabel``."""
     pw = ds["spectrogram"][k].values
     tf = ds["frame"].values
     g = -(-tf.size // MAX_ROWS)  # frames pooled per image column (max over the group: ridges stay visible)
@@ -98,15 +131,18 @@ def _spec_panel(ax, ds, k, title, dyn_db=40.0):
         for n, j in enumerate(np.argsort(spread)[-3:]):
             ax.plot(t, dop[:, j], "w-", lw=0.5, alpha=0.8,
                     label="analytic micro-Doppler, 3 points of largest spread" if n == 0 else None)
-        ax.legend(loc="upper right", fontsize=7, framealpha=0.4)
+        if legend:
+            ax.legend(loc="upper right", fontsize=7, framealpha=0.4)
         lim = float(np.nanmax(np.abs(dop)))
     else:
         lim = float(f[-1])
     lim = min(float(f[-1]), max(2.0 * lim, 10.0))
     ax.set_ylim(-lim, lim)
-    ax.set_xlabel("time [s]")
+    if xlabel:
+        ax.set_xlabel("time [s]")
     ax.set_ylabel("Doppler [Hz]")
-    ax.set_title(title, fontsize=9)
+    _title(ax, title)
+    _light(ax)
     return im
 
 
@@ -117,10 +153,13 @@ def spectrogram_figure(ds, path, overwrite=False):
     dofs = [str(d) for d in ds["case_dofs"].values] if "case_dofs" in ds.coords else [""] * len(names)
     n = len(names)
     # a fixed layout: the layout engines cost more than the drawing itself (docs/benchmarks.md)
+    # one time axis for every panel, its tick labels and label under the last panel only
     fig = new_figure((7.5, 2.6 * (1 + n)))
-    axes = fig.subplots(1 + n, 1, squeeze=False)
-    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.45 / (1 + n), top=1 - 0.25 / (1 + n), hspace=0.55)
+    axes = fig.subplots(1 + n, 1, squeeze=False, sharex=True)
+    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.45 / (1 + n), top=1 - 0.25 / (1 + n), hspace=0.42)
     axes = axes[:, 0]
+    for a in axes[:-1]:
+        a.tick_params(labelbottom=False)
     step = _every(ds)
     t = ds["slow_time"].values[::step]
     main = names.index("all") if "all" in names else 0
@@ -128,19 +167,23 @@ def spectrogram_figure(ds, path, overwrite=False):
     ax = axes[0]
     for d in ("pitch", "roll"):
         ax.plot(t, np.degrees(mot[DOFS.index(d)]), label=d)
-    ax.set_xlabel("time [s]")
+    ax.set_xlim(float(t[0]), float(t[-1]))
     ax.set_ylabel("angle [deg]")
+    _light(ax)
     ax.legend(loc="upper right", fontsize=8)
     sea = cfg["sea"]
     ss = f"sea state {sea['sea_state']}" if sea.get("hs_m") is None else f"Hs {sea['hs_m']} m"
-    ax.set_title(f"(a) pitch and roll (case '{names[main]}'), {ss}, heading {sea['heading_deg']:g} deg, "
-                 f"seed {cfg['seed']}", fontsize=9)
+    _title(ax, f"(a) pitch and roll (case '{names[main]}'), {ss}, heading {sea['heading_deg']:g} deg, "
+                 f"seed {cfg['seed']}")
     ext = ds["micro_doppler_extent"].values
     for k, a in enumerate(axes[1:]):
         lab = chr(ord("b") + k)
+        # the white lines are named once, in the first spectrogram's legend
         im = _spec_panel(a, ds, k, f"({lab}) micro-Doppler, case '{names[k]}' (DOFs {dofs[k].replace(',', ', ')});"
-                                   f" analytic extent {ext[k]:.1f} Hz")
-        fig.colorbar(im, ax=a, label="dB re. the case's peak")
+                                   f" analytic extent {ext[k]:.1f} Hz", legend=k == 0, xlabel=k == n - 1)
+        _colorbar(fig, im, a, "dB re. the case's peak", -40.0)
+    box = axes[1].get_position()
+    axes[0].set_position([box.x0, axes[0].get_position().y0, box.width, axes[0].get_position().height])
     return save_figure(fig, path, overwrite)
 
 
@@ -149,7 +192,7 @@ def radar_figure(ds, path, overwrite=False):
     name = str(ds["case"].values[0])
     fig = new_figure((10, 3.6))
     axes = fig.subplots(1, 2)
-    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.15, top=0.9, wspace=0.3)
+    fig.subplots_adjust(left=0.07, right=0.95, bottom=0.15, top=0.9, wspace=0.3)
     step = _every(ds)
     e = ds["echo_re"][0, ::step].values.astype(float) ** 2 + ds["echo_im"][0, ::step].values.astype(float) ** 2
     p = 10 * np.log10(e + 1e-300)
@@ -158,16 +201,18 @@ def radar_figure(ds, path, overwrite=False):
     moving = "range_gate_offset" in ds and float(np.max(np.abs(ds["range_gate_offset"].values))) > 0
     axes[0].set_xlabel("range in the gate that follows the ship [m] (at t = 0)" if moving else "range [m]")
     axes[0].set_ylabel("time [s]")
-    axes[0].set_title(f"range-time intensity, case '{name}'", fontsize=9)
-    fig.colorbar(im, ax=axes[0], label="dB re. peak")
+    _title(axes[0], f"range-time intensity, case '{name}'")
+    _light(axes[0])
+    _colorbar(fig, im, axes[0], "dB re. peak", -60.0)
     if "range_doppler" in ds:
         pw = ds["range_doppler"].values[0].astype(float)
         q = 10 * np.log10(pw + 1e-300)
         im = _image(axes[1], r, ds["rd_doppler"].values, q - q.max(), -60.0)
         axes[1].set_xlabel("range [m]")
         axes[1].set_ylabel("Doppler [Hz]")
-        axes[1].set_title(f"range-Doppler, first {pw.shape[0]} pulses", fontsize=9)
-        fig.colorbar(im, ax=axes[1], label="dB re. peak")
+        _title(axes[1], f"range-Doppler, first {pw.shape[0]} pulses")
+        _light(axes[1])
+        _colorbar(fig, im, axes[1], "dB re. peak", -60.0)
     else:
         axes[1].set_axis_off()
     return save_figure(fig, path, overwrite)
@@ -195,8 +240,7 @@ def _sea_figure(spectrum, speed, chi, rao):
     axes[0].set_xlabel("frequency [rad/s]")
     axes[0].set_ylabel("S [m^2 s/rad]")
     axes[0].legend(fontsize=8)
-    axes[0].set_title(f"{spectrum.kind} Hs={spectrum.hs:g} m, U={speed:.2f} m/s, chi={math.degrees(chi):g} deg",
-                      fontsize=9)
+    _title(axes[0], f"{spectrum.kind} Hs={spectrum.hs:g} m, U={speed:.2f} m/s, chi={math.degrees(chi):g} deg")
     h = rao(w, chi, speed)
     for d in ("heave", "roll", "pitch", "yaw"):
         scale = 1.0 if d == "heave" else 180 / math.pi
@@ -205,10 +249,12 @@ def _sea_figure(spectrum, speed, chi, rao):
     axes[1].set_xlabel("wave frequency [rad/s]")
     axes[1].set_ylabel("|RAO|")
     axes[1].legend(fontsize=8)
-    axes[1].set_title("RAO amplitude", fontsize=9)
+    _title(axes[1], "RAO amplitude")
     axes[2].set_xlabel("wave frequency [rad/s]")
     axes[2].set_ylabel("phase [deg]")
-    axes[2].set_title("RAO phase (to the crest at the reference point)", fontsize=9)
+    _title(axes[2], "RAO phase (to the crest at the reference point)")
+    for a in axes:
+        _light(a)
     return fig
 
 
@@ -268,5 +314,5 @@ def clutter_figure(rows, path, overwrite=False):
     for i, (label, off, on) in enumerate(rows):
         for j, (ds, what) in enumerate(((off, "clutter off"), (on, "clutter on"))):
             im = _spec_panel(axes[i, j], ds, 0, f"({chr(ord('a') + 2 * i + j)}) {label}, {what}")
-            fig.colorbar(im, ax=axes[i, j], label="dB re. peak")
+            _colorbar(fig, im, axes[i, j], "dB re. peak", -40.0)
     return save_figure(fig, path, overwrite)
