@@ -10,8 +10,9 @@
 * po       -- the physical-optics backend on the mesh ship (ms/pulse, facets, rays), the paper case end to end
               against free space, and the re-cast error against casting every pulse.
 * startup  -- whole-process wall time of ``shipsim run paper_sea_state_4`` (NetCDF only, and NetCDF + figures)
-              next to a bare ``python -c "import numpy"``, each a fresh process, best of 5 (2 with --quick),
-              after one warm-up run that fills numba's on-disk cache.
+              next to a bare ``python -c "import numpy"``, each a fresh process, interleaved, 10 rounds (2 with
+              --quick) after a warm-up of each: best, median, worst, the ratio to numpy against the 25x goal,
+              and the load average.
 """
 
 from __future__ import annotations
@@ -215,14 +216,23 @@ def bench_po(quick=False):
     return rows
 
 
+#: the start-up goal (issue 18): the paper run within this many times a bare ``python -c "import numpy"``
+STARTUP_GOAL_RATIO = 25.0
+
+
 def bench_startup(quick=False):
+    """Whole-process wall time of the paper run (configs/paper_sea_state_4.yaml: 3 cases x 5000 pulses, NetCDF
+    only, and NetCDF + 3 PNG figures) next to a bare ``python -c "import numpy"``, each a fresh process, side by
+    side in one run: one warm-up of each command (numba's kernel cache, the response-table cache, the OS file
+    cache), then 10 rounds (2 with ``quick``) of the three commands interleaved, so a burst of load elsewhere hits
+    every command alike. Reports best, median and worst [s] of each, the ratio of each run's best and median to
+    the numpy baseline's against :data:`STARTUP_GOAL_RATIO`, and the load average before and after."""
+    import os
     import subprocess
     import sys
     import tempfile
 
     import yaml
-
-    import os
 
     import shipsim
 
@@ -230,6 +240,7 @@ def bench_startup(quick=False):
     # the child processes import this shipsim, whatever is installed
     root = str(Path(shipsim.__file__).resolve().parents[1])
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([root] + [q for q in [os.environ.get("PYTHONPATH")] if q]))
+    load0 = os.getloadavg()
     with tempfile.TemporaryDirectory(prefix="shipsim-bench-") as tmp:
         tmp = Path(tmp)
         d = yaml.safe_load(example_path("paper_sea_state_4").read_text())
@@ -238,30 +249,37 @@ def bench_startup(quick=False):
         nofig.write_text(yaml.safe_dump(d, sort_keys=False))
         run = [sys.executable, "-m", "shipsim.cli", "run"]
         cmds = {"numpy": [sys.executable, "-c", "import numpy"],
-                "cli": [sys.executable, "-c", "import shipsim.cli"],
                 "nofig": run + [str(nofig), "--out", str(tmp / "a"), "--overwrite", "--quiet"],
                 "full": run + [str(example_path("paper_sea_state_4")), "--out", str(tmp / "b"), "--overwrite",
                                "--quiet"]}
-        for k in ("nofig", "full"):  # warm: numba's cache, the OS file cache
-            subprocess.run(cmds[k], check=True, capture_output=True, env=env)
+        for c in cmds.values():  # warm-up
+            subprocess.run(c, check=True, capture_output=True, env=env)
         times = {k: [] for k in cmds}
-        for _ in range(repeat):  # interleaved, so a burst of load elsewhere hits every command alike
+        for _ in range(repeat):
             for k, c in cmds.items():
                 t0 = time.perf_counter()
                 subprocess.run(c, check=True, capture_output=True, env=env)
                 times[k].append(time.perf_counter() - t0)
+    load1 = os.getloadavg()
     best = {k: min(v) for k, v in times.items()}
-    spread = {k: f"median {float(np.median(v)):.2f} s, worst {max(v):.2f} s of {len(v)}" for k, v in times.items()}
-    base = best["numpy"]
-    worst = max(times["full"])
-    goal = "met by every run" if worst < 2.5 else ("met by the best run only" if best["full"] < 2.5 else "not met")
-    return [("python -c 'import numpy' (baseline)", "fresh process", base, spread["numpy"]),
-            ("python -c 'import shipsim.cli'", "fresh process", best["cli"],
-             f"{best['cli'] - base:+.2f} s over numpy; {spread['cli']}"),
+    med = {k: float(np.median(v)) for k, v in times.items()}
+    worst = {k: max(v) for k, v in times.items()}
+    load = f"load average {load0[0]:.2f} before, {load1[0]:.2f} after, {os.cpu_count()} cores"
+
+    def spread(k):
+        return f"best {best[k]:.2f} s, median {med[k]:.2f} s, worst {worst[k]:.2f} s of {repeat}"
+
+    def ratio(k):
+        rb, rm = best[k] / best["numpy"], med[k] / med["numpy"]
+        goal = "met" if rb <= STARTUP_GOAL_RATIO else "not met"
+        return (f"{rb:.1f}x numpy (best/best), {rm:.1f}x (median/median); goal <= {STARTUP_GOAL_RATIO:g}x: {goal}"
+                f" by the best run, {'met' if rm <= STARTUP_GOAL_RATIO else 'not met'} by the median")
+
+    return [("python -c 'import numpy' (baseline)", "fresh process", best["numpy"], f"{spread('numpy')}; {load}"),
             ("shipsim run paper_sea_state_4, NetCDF only", "3 cases x 5000 pulses x 100 scatterers", best["nofig"],
-             f"{best['nofig'] - base:.2f} s over numpy; {spread['nofig']}"),
+             f"{spread('nofig')}; {ratio('nofig')}"),
             ("shipsim run paper_sea_state_4, NetCDF + 3 figures", "same", best["full"],
-             f"{best['full'] - base:.2f} s over numpy; {spread['full']}; goal < 2.5 s wall: {goal}")]
+             f"{spread('full')}; {ratio('full')}")]
 
 
 def bench_sweep(quick=False):
