@@ -306,3 +306,26 @@ def test_max_contrast_window_is_where_the_rotation_is_large_and_steady():
     assert selection.fixed_window(2.0, 1.0, prf, n) == (500, 250)
     with pytest.raises(ValueError, match="start_s"):
         selection.fixed_window(9.5, 1.0, prf, n)
+
+
+# -- wideband -------------------------------------------------------------------------------------------------------
+def test_wideband_response_table_is_computed_in_groups_without_changing_it():
+    p = LFMPulse(300e6, 4e-6, 360e6, "hann")  # 1441 samples: FFTs of 8192, grouped 128 fractional delays at a time
+    table, m, os_ = p._compute_response_table()
+    n, k0 = p.num_samples, p.num_samples + 2
+    length = 2 * k0 + 1
+    fr = np.arange(os_) / os_
+    y = p.compress(p.evaluate((np.arange(length)[None, :] - k0 - fr[:, None]) / p.fs), axis=-1)  # all at once
+    xs = (np.arange(length)[:, None] - k0 - fr[::-1][None, :]).ravel()
+    ys = y[::-1].T.ravel()
+    np.testing.assert_array_equal(table, ys[(xs >= -m - 1e-9) & (xs <= m + 1e-9)])
+
+
+def test_one_gigahertz_compressed_pulse_resolves_fifteen_centimetres():
+    p = LFMPulse(1e9, 10e-6, 1.2e9, "hann")
+    table, m, os_ = p.response_table
+    x = np.arange(table.size) / os_ - m  # [samples]
+    mag = np.abs(table) ** 2 / np.max(np.abs(table) ** 2)
+    above = x[mag >= 0.5]
+    width_m = (above.max() - above.min()) * C0 / (2 * p.fs)
+    assert width_m == pytest.approx(window_broadening("hann") * C0 / (2 * 1e9), rel=0.02)

@@ -170,8 +170,15 @@ class LFMPulse:
         k0 = n + 2
         length = 2 * k0 + 1
         fr = np.arange(os_) / os_
-        raw = self.evaluate((np.arange(length)[None, :] - k0 - fr[:, None]) / self.fs)
-        y = self.compress(raw, axis=-1)  # y[j, m] = T(m - k0 - fr[j])
+        # y[j, m] = T(m - k0 - fr[j]); a wideband pulse (1 GHz over 10 us: 12001 samples, FFTs of 65536) is
+        # compressed in groups of fractional delays so the table's working memory stays near 64 MiB (each row is
+        # its own FFT, so the grouping does not change the values)
+        npad = 1 << int(math.ceil(math.log2(length + n)))
+        rows = max(1, min(os_, (64 << 20) // (npad * 16 * 4)))
+        y = np.empty((os_, length), complex)
+        for j in range(0, os_, rows):
+            raw = self.evaluate((np.arange(length)[None, :] - k0 - fr[j:j + rows, None]) / self.fs)
+            y[j:j + rows] = self.compress(raw, axis=-1)
         # ascending x = m - k0 - j / os: m ascending, j descending within each m (a regular grid, no sort needed)
         xs = (np.arange(length)[:, None] - k0 - fr[::-1][None, :]).ravel()
         ys = y[::-1].T.ravel()
