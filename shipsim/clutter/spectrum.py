@@ -80,6 +80,9 @@ class WaveField:
         ph = np.exp(-1j * (kx[:, None] * (x[None, :] - self.p0[0]) - ky[:, None] * self.p0[1]))
         base = self.c[:, None] * damp * ph  # [N, X]
         e = np.exp(1j * np.outer(t, self.omega))  # [T, N]
-        hor = e @ (base * (-1j * self.kx)[:, None])
-        ver = e @ base
-        return np.cos(psi)[None, :] * hor.real - np.sin(psi)[None, :] * ver.real
+        from ..motion._kernels import real_matmul  # Re(e @ .) in a fixed order: no BLAS, thread-count independent
+
+        hor = real_matmul(e, base * (-1j * self.kx)[:, None])
+        ver = real_matmul(e, base)
+        return np.cos(psi)[None, :] * hor - np.sin(psi)[None, :] * ver
+

@@ -127,8 +127,10 @@ class MotionModel:
         return dataclasses.replace(self, enabled=enabled)
 
     def synthesize(self, t, with_elevation=False):
-        """Evaluate the motion at times ``t`` [s] (1-D). Uniform ``t`` uses a chunked phasor table (one complex
-        matrix product per chunk, no trigonometry per sample); otherwise direct evaluation, chunked."""
+        """Evaluate the motion at times ``t`` [s] (1-D). Uniform ``t`` uses a chunked phasor table (no trigonometry
+        per sample); otherwise direct evaluation, chunked. The phasor sums run in one fixed order (the numba kernel
+        :func:`shipsim.motion._kernels.phasor_real_sum`, not BLAS), so the series are bit-identical whatever the
+        BLAS or numba thread count."""
         t = np.asarray(t, dtype=float)
         if t.ndim != 1:
             raise ValueError(f"t: must be 1-D, got shape {t.shape}")
@@ -153,14 +155,25 @@ class MotionModel:
             uniform = dt > 0 and float(np.max(np.abs(t - (t[0] + np.arange(nt) * dt)))) <= 1e-9 * dt
         if uniform:
             table = np.exp(1j * np.outer(we, np.arange(chunk) * dt))  # [N, chunk]
+        from ._kernels import phasor_real_sum  # numba, on first use
+
+        if uniform:
+            tab_r, tab_i = np.ascontiguousarray(table.real), np.ascontiguousarray(table.imag)
+        buf = np.empty((mat.shape[0], chunk))
         for s in range(0, nt, chunk):
             e = min(nt, s + chunk)
             if uniform:
                 t0 = t[0] + s * dt
-                res = (mat * np.exp(1j * we * t0)[None, :]) @ table[:, : e - s]
+                m0 = mat * np.exp(1j * we * t0)[None, :]
+                tr, ti = tab_r[:, : e - s], tab_i[:, : e - s]
             else:
-                res = mat @ np.exp(1j * np.outer(we, t[s:e]))
-            res = res.real
+                m0 = mat
+                ph = np.exp(1j * np.outer(we, t[s:e]))
+                tr, ti = np.ascontiguousarray(ph.real), np.ascontiguousarray(ph.imag)
+            # the real part of m0 @ table, summed in one fixed order (no BLAS: its result depends on the thread
+            # count and the CPU kernel; shipsim/motion/_kernels.py)
+            res = phasor_real_sum(np.ascontiguousarray(m0.real), np.ascontiguousarray(m0.imag), tr, ti,
+                                  buf[:, : e - s])
             for k in range(3):
                 out[k][rows, s:e] = res[k * nr:(k + 1) * nr]
             if with_elevation:

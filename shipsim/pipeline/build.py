@@ -327,7 +327,8 @@ def reference_track(radar, track, t):
     mp = track.mean_position(t)
     ref_len = 2 * np.linalg.norm(mp - rp[None, :], axis=1)
     u_ref = (mp - rp[None, :]) / (ref_len[:, None] / 2)
-    f_bulk = -(2 / radar.wavelength) * (u_ref @ track.velocity)
+    vel = np.asarray(track.velocity, float)  # u_ref . v written out: a BLAS gemv may split by thread count
+    f_bulk = -(2 / radar.wavelength) * (u_ref[:, 0] * vel[0] + u_ref[:, 1] * vel[1] + u_ref[:, 2] * vel[2])
     return ReferenceTrack(two_way_length=ref_len, bulk_doppler=f_bulk)
 
 

@@ -51,7 +51,11 @@ def taylor(n, nbar=4, sll=30, norm=True, sym=True):
         fm[mi] = numer / denom
 
     def w_of(k):
-        return 1 + 2 * np.matmul(fm, np.cos(2 * np.pi * ma[:, None] * (k - m / 2.0 + 0.5) / m))
+        # sum over the nbar - 1 terms in a fixed order (not np.matmul: a BLAS gemv may split by thread count)
+        acc = 0.0
+        for mi in range(nbar - 1):
+            acc = acc + fm[mi] * np.cos(2 * np.pi * ma[mi] * (k - m / 2.0 + 0.5) / m)
+        return 1 + 2 * acc
 
     w = w_of(np.arange(m, dtype=float))
     if norm:
