@@ -31,7 +31,7 @@ def test_nrl_against_the_matlab_documentation():
 
 
 def test_nrl_formula_terms():
-    """Gregers-Hansen & Mital (2012) eq. (1) with their Table 2 coefficients, evaluated term by term (VV,
+    """Gregers-Hansen & Mital (2012) eq. 7 with their Appendix B coefficients, evaluated term by term (VV,
     1 deg, 3 GHz, sea state 4)."""
     a, f, ss = 1.0, 3.0, 4
     c1, c2, c3, c4, c5 = -50.796, 25.93, 0.7093, 21.588, 0.00211

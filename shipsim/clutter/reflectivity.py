@@ -1,8 +1,9 @@
 """Mean normalised sea reflectivity sigma0 [m^2/m^2] of three empirical models, with their validity ranges.
 
 * **NRL** (default): Gregers-Hansen & Mital, "An Improved Empirical Model for Radar Sea Clutter Reflectivity",
-  NRL/MR/5310--12-9346 (2012), fitted to Nathanson's tables; grazing 0.1-60 deg, 0.5-35 GHz, sea state 0-6. No
-  wind-direction term. (The same model as MATLAB Radar Toolbox ``seareflectivity``.)
+  NRL/MR/5310--12-9346 (2012), eq. 7 with the coefficients of its Appendix B (the authors' ``NRL_SigmaSea``
+  listing, HH and VV fitted over 0-60 deg grazing), fitted to Nathanson's tables; grazing 0.1-60 deg, 0.5-35 GHz,
+  sea state 0-6. No wind-direction term. (The same model as MATLAB Radar Toolbox ``seareflectivity``.)
 * **GIT**: Horst, Dyer & Tuley, "Radar sea clutter model", Int. IEEE AP/S URSI Symposium (1978), as given by
   Ward, Tough & Watts, *Sea Clutter* (IET 2006) ch. 8 and Long, *Radar Reflectivity of Land and Sea* (2001);
   grazing 0.1-10 deg, 1-100 GHz (two frequency branches, below and above 12 GHz), average wave height > 0.
@@ -31,7 +32,7 @@ VALIDITY = {"nrl": ((0.1, 60.0), (0.5, 35.0), (0.0, 6.0)),
             "hybrid": ((0.1, 10.0), (0.5, 35.0), (1.0, 6.0))}
 MODELS = tuple(VALIDITY)
 
-#: NRL 2012 coefficients (c1..c5) per polarisation (Gregers-Hansen & Mital 2012, Table 2)
+#: NRL 2012 coefficients (c1..c5) of eq. 7 per polarisation (Gregers-Hansen & Mital 2012, Appendix B)
 _NRL = {"H": (-73.00, 20.781, 7.351, 25.65, 0.00540), "V": (-50.796, 25.93, 0.7093, 21.588, 0.00211)}
 
 
@@ -68,8 +69,10 @@ def check_validity(model, psi, frequency, sea_state):
 
 
 def nrl_sigma0_db(psi, frequency, polarization, sea_state):
-    """NRL 2012 sigma0 [dB]: c1 + c2 log10 sin(psi) + (27.5 + c3 psi_d) log10 f / (1 + 0.95 psi_d)
-    + c4 (1 + SS)^(1 / (2 + 0.085 psi_d + 0.033 SS)) + c5 psi_d^2 (psi_d in degrees, f in GHz)."""
+    """NRL 2012 sigma0 [dB] (Gregers-Hansen & Mital 2012, eq. 7, coefficients c1..c5 of their Appendix B):
+    c1 + c2 log10 sin(psi) + (27.5 + c3 psi_d) log10 f / (1 + 0.95 psi_d)
+    + c4 (1 + SS)^(1 / (2 + 0.085 psi_d + 0.033 SS)) + c5 psi_d^2 (psi_d in degrees, f in GHz). ``psi`` [rad]
+    (scalar or array), ``frequency`` [Hz], ``polarization`` 'V' or 'H', ``sea_state`` [-]."""
     c1, c2, c3, c4, c5 = _NRL[_pol(polarization)]
     psi = np.asarray(psi, float)
     a = np.degrees(psi)

@@ -3,12 +3,15 @@ power and K shape; the ship's SCR) and :class:`ClutterSource` (the generator the
 block, from the run's ``clutter`` random stream).
 
 Synthesis: the sea of every range bin (spacing dR = c / (2 f_s)) is one patch at the bin's delay with complex
-amplitude c = sqrt(P tau) s exp(j phi): P the mean received power of its sea area (radar equation with
-sigma0 x area), tau the gamma texture, s the two-line Bragg speckle, phi the long-wave phase
--(4 pi / lambda) (radial displacement + Stokes drift x t). The compressed echo is the patches convolved with the
-compressed response sampled at the bin spacing (the same response as a point scatterer's); the raw IQ is the
-patches convolved with the sampled pulse, compressed by the same matched filter. Every case of a run sees the
-same clutter (one sea): the source restarts its stream at each case.
+amplitude c = sqrt(P) s exp(j phi): P the mean received power of its sea area (radar equation with
+sigma0 x area; zero where no sea is at the bin's range), s the two-line Bragg speckle at +-f_B of the patch's own
+grazing angle, phi the long-wave phase -(4 pi / lambda) (radial displacement + Stokes drift x t, both radial at
+the patch's grazing angle). The compressed echo is the patches convolved with the compressed response sampled at
+the bin spacing (the same response as a point scatterer's), each compressed bin k multiplied by sqrt(tau_k) of
+its gamma texture, so the range cell's intensity is K with the configured shape. The raw IQ is the patches,
+each with its own texture sqrt(tau) of the shape corrected for the matched filter's average
+(:func:`shipsim.clutter.texture.patch_shape`), convolved with the sampled pulse and compressed by the same matched
+filter. Every case of a run sees the same clutter (one sea): the source restarts its stream at each case.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ import numpy as np
 from ..constants import C0
 from . import geometry as geo
 from . import texture as tex
-from .reflectivity import sea_state_of, sigma0
+from .reflectivity import check_validity, sigma0
 from .spectrum import WaveField, bragg_frequency, bragg_weights
 
 
@@ -59,7 +62,8 @@ class ClutterInputs:
     ``model`` ('nrl', 'git', 'hybrid'), ``polarization`` ('V'/'H'), one-way 3 dB beamwidths
     ``azimuth_beamwidth`` and ``elevation_beamwidth`` [rad], ``earth`` ('flat' or '4/3'), ship ``course`` [rad],
     wave encounter angle ``chi`` [rad], K ``shape`` [-] (None: the empirical model), texture decorrelation
-    ``texture_time_s`` [s] and ``texture_length_m`` [m], Bragg-line ``velocity_spread_m_s`` [m/s]."""
+    ``texture_time_s`` [s] and ``texture_length_m`` [m], Bragg-line ``velocity_spread_m_s`` [m/s]; ``raw_iq``
+    whether the run keeps raw IQ (its clutter then spans a pulse length beyond the window each side)."""
 
     model: str
     polarization: str
@@ -72,6 +76,7 @@ class ClutterInputs:
     texture_time_s: float
     texture_length_m: float
     velocity_spread_m_s: float
+    raw_iq: bool = False
 
 
 def build_cells(inputs, radar, window, track, scatterers, hs, sea_state):
@@ -92,9 +97,12 @@ def build_cells(inputs, radar, window, track, scatterers, hs, sea_state):
     a0 = int(window.shift.min()) - pad
     n = int(window.shift.max() - window.shift.min()) + window.num_bins + 2 * pad
     r = window.tau0 * C0 / 2 + (a0 + np.arange(n)) * sp
-    r = np.maximum(r, h + 1e-3)
     psi = geo.grazing_angle(h, r, earth)
-    psi = np.where(np.isfinite(psi), psi, 0.0)
+    # a bin holds sea only where the sea surface is at its range: beyond the radar height and inside the horizon.
+    # The others (a raw-IQ pad reaching below the radar height, ranges past the horizon) hold no patch: zero power,
+    # and a placeholder grazing angle of 0 that no formula's result survives (their power is zero)
+    sea = np.isfinite(psi) & (r > h)
+    psi = np.where(sea, psi, 0.0)
     p0 = np.asarray(track.mean_position(np.zeros(1))[0], float)
     rp = np.asarray(radar.position, float)
     r_ship = float(np.linalg.norm(p0 - rp))
@@ -103,17 +111,25 @@ def build_cells(inputs, radar, window, track, scatterers, hs, sea_state):
     # wind (= mean wave) direction against the look: the waves of the run travel to beta_w = course + pi - chi
     beta = inputs.course + math.pi - inputs.chi
     phi = beta + math.pi  # upwind direction (where the waves come from); the look is along +x
-    s0 = sigma0(inputs.model, psi, radar.carrier, pol, sea_state, hs, phi=phi)
-    area = geo.cell_area(r, psi, sp, az, elw)
+    # the validity notice covers the cells the run uses: the window and the pad of its route (the compressed
+    # response's half length M, or a pulse length with raw IQ), sea cells only
+    used = pad if inputs.raw_iq else m
+    span = np.zeros(n, bool)
+    span[pad - used:n - pad + used] = True
+    check_validity(inputs.model, psi[span & sea], radar.carrier, sea_state)
+    s0 = np.zeros(n)
+    s0[sea] = sigma0(inputs.model, psi[sea], radar.carrier, pol, sea_state, hs, phi=phi, warn=False)
+    area = np.where(sea, geo.cell_area(r, psi, sp, az, elw), 0.0)
     power = radar.received_power(s0 * area, r)
+    # the ship's cell at t = 0
+    k = int(np.argmin(np.abs(r - r_ship)))
     if inputs.shape is not None:
         nu = np.full(n, float(inputs.shape))
     else:
         nu = tex.ward_shape(psi, area * np.sum(np.abs(resp) ** 2) / np.abs(resp[m]) ** 2, pol,
                             swell_angle=beta)
+        nu = np.where(sea, nu, nu[k])  # no sea: any shape (zero power); the ship's keeps the tables few
     cells = ClutterCells(inputs.model, a0, r, psi, s0, area, power, nu, pad, resp)
-    # the ship's cell at t = 0
-    k = int(np.argmin(np.abs(r - r_ship)))
     eq = float(np.sum(np.abs(resp) ** 2) / np.abs(resp[m]) ** 2)  # noise-equivalent cell length in bins
     a_cell = float(area[k]) * eq
     rcs_c = float(s0[k]) * a_cell
@@ -157,15 +173,31 @@ class ClutterSource:
         self.var_total, self.var_resolved = tot, res
         self.sigma_v = o["velocity_spread_m_s"]
         self.sigma_f = math.sqrt((2 * self.sigma_v / lam) ** 2 + (2 / lam) ** 2 * max(tot - res, 0.0))
-        self.f_bragg = float(bragg_frequency(lam, psi0))
+        # every patch has its own Bragg pair at +-sqrt(g cos psi / (pi lambda)) of its own grazing angle [n];
+        # f_bragg is the ship's cell's (its model moments)
+        self.f_bragg_cells = np.asarray(bragg_frequency(lam, cells.psi), float)
+        self.f_bragg = float(self.f_bragg_cells[k])
         delta = self.wave.mean_direction - math.pi  # wave travel against the direction towards the radar (-x)
         self.w_plus, self.w_minus = bragg_weights(delta) if np.any(model.wave_coef) else (0.5, 0.5)
         self.f_stokes = -(2 / lam) * math.cos(psi0) * float(self.wave.stokes[0])
         nu_ref = float(cells.nu[k])
         self.nu_ref = nu_ref
         tt, tl = o["texture_time_s"], o["texture_length_m"]
-        self.a_time = math.exp(-1 / (self.prf * tex.gaussian_scale(nu_ref, tt)))
-        self.b_range = math.exp(-radar.bin_spacing / tex.gaussian_scale(nu_ref, tl))
+        # the shape nu is the compressed range cell's (what the user sees; Ward's empirical nu is fitted to such
+        # cells). The compressed route applies the texture to the compressed cell, so its intensity is exactly
+        # K(nu). The raw route must texture the sea patches (a pulse spans many of them); the matched filter then
+        # averages correlated patch textures with weights |T(q)|^2, so its patches get the shape nu_patch < nu
+        # whose average has the variance 1 / nu (:func:`shipsim.clutter.texture.patch_shape`), the ratio
+        # nu_patch / nu of the ship's cell applied to every cell.
+        if raw_iq:
+            nu_p, self.b_range = tex.patch_shape(nu_ref, np.abs(resp) ** 2, radar.bin_spacing, tl)
+            nu_tex = cells.nu * (nu_p / nu_ref)
+        else:
+            nu_p = nu_ref
+            self.b_range = math.exp(-radar.bin_spacing / tex.gaussian_scale(nu_ref, tl))
+            nu_tex = cells.nu
+        self.nu_patch = nu_p
+        self.a_time = math.exp(-1 / (self.prf * tex.gaussian_scale(nu_p, tt)))
         # Gaussian line: power spectrum exp(-f^2 / (2 sigma_f^2)) <- FIR h[n] ~ exp(-n^2 / (2 sigma_n^2))
         sig_n = self.prf / (2 * math.sqrt(2) * math.pi * max(self.sigma_f, 1e-6))
         half = int(min(math.ceil(4 * sig_n), 20000))
@@ -183,7 +215,7 @@ class ClutterSource:
             raw = synthesize_raw(L, np.ones((1, 1), complex), lam, radar.fs, L[0, 0] / C0 - half_n / radar.fs,
                                  radar.pulse, 2 * half_n + 1)
             self.pulse_raw = (raw[0] / np.exp(-2j * math.pi * L[0, 0] / lam)).astype(complex)
-        self.nu_q = np.exp(np.round(np.log(cells.nu) / 0.005) * 0.005)
+        self.nu_q = np.exp(np.round(np.log(nu_tex) / 0.005) * 0.005)
         self._g_nodes = np.linspace(-8.5, 8.5, 4097)
         self._tables = {}
         self.reset()
@@ -270,13 +302,14 @@ class ClutterSource:
         full = np.concatenate([mem, white], axis=1)
         z = fftconvolve(full, self.fir[None, :, None], mode="valid", axes=1)
         L = self.fir.size - 1
-        rot = np.exp(2j * math.pi * self.f_bragg * t)[:, None]
+        rot = np.exp(2j * math.pi * np.outer(t, self.f_bragg_cells[sl]))  # each patch's own Bragg pair [b, n]
         spk = math.sqrt(self.w_plus) * z[0] * rot + math.sqrt(self.w_minus) * z[1] * np.conj(rot)
-        # long-wave phase: footprint-averaged radial displacement and the Stokes drift
+        # long-wave phase: footprint-averaged radial displacement and the Stokes drift, radial at each patch's
+        # own grazing angle
         x = cells.ranges[sl] * np.cos(cells.psi[sl])
         disp = self.wave.radial_displacement(t, x, cells.psi[sl], self.sx[sl], self.sy[sl])
-        vs = math.cos(float(np.median(cells.psi[sl]))) * float(self.wave.stokes[0])
-        phase = -(4 * math.pi / self.lam) * (disp + vs * t[:, None])
+        vs = np.cos(cells.psi[sl]) * float(self.wave.stokes[0])
+        phase = -(4 * math.pi / self.lam) * (disp + np.outer(t, vs))
         self.state = (sl.start, sl.stop, g[-1].copy(), full[:, full.shape[1] - L:, :].copy() if L else mem)
         return tau, spk, phase, sl
 
@@ -285,16 +318,18 @@ class ClutterSource:
         from scipy.signal import fftconvolve
 
         tau, spk, phase, sl = self.components(t, shift, nb)
-        c = np.sqrt(self.cells.power[sl][None, :] * tau) * spk * np.exp(1j * phase)
         pad = self.pad
         if self.raw_iq:
+            c = np.sqrt(self.cells.power[sl][None, :] * tau) * spk * np.exp(1j * phase)
             # patch column j is bin j - pad; its pulse is centred on raw sample j - pad + half_n, so raw sample i
             # is column i + pad of the full convolution with the sampled pulse (centred on its index half_n)
             hn = self.half_n
             full = fftconvolve(c, self.pulse_raw[None, :], mode="full", axes=1)
             raw = full[:, pad:pad + nb + 2 * hn]
             return self.radar.pulse.compress(raw, axis=-1)[:, hn:hn + nb], raw
-        # output bin k = sum_j c[j] T(k - j + pad): column k + pad + m of the full convolution with T(-m..m)
+        # output bin k = sqrt(tau_k) sum_j c[j] T(k - j + pad), c the untextured patches: column k + pad + m of
+        # the full convolution with T(-m..m), textured by its own cell's texture (patch column k + pad)
+        c = np.sqrt(self.cells.power[sl])[None, :] * spk * np.exp(1j * phase)
         m = (self.cells.response.size - 1) // 2
         full = fftconvolve(c, self.cells.response[None, :], mode="full", axes=1)
-        return full[:, pad + m:pad + m + nb], None
+        return full[:, pad + m:pad + m + nb] * np.sqrt(tau[:, pad:pad + nb]), None

@@ -94,3 +94,39 @@ def gaussian_scale(nu, scale):
     rho_g(scale) = exp(-scale / scale_g), so scale_g = scale / (-ln rho_g)."""
     rg = gaussian_correlation_for(nu)
     return scale / (-math.log(rg))
+
+
+def patch_shape(nu, weights, spacing, length, tol=1e-9, max_iter=20):
+    """(nu_patch [-], b [-]): the shape of patch textures whose weighted average over a compressed cell has the
+    shape ``nu``, and the range AR(1) coefficient of their Gaussian process. The cell's texture is
+    tau_c = sum_q w_q tau_q / sum_q w_q (``weights`` w_q = |T(q)|^2 [M] of the compressed response at the patch
+    spacing ``spacing`` [m]), the patch textures gamma of shape nu_p and unit mean, correlated by the copula of a
+    Gaussian AR(1) b^|d| whose texture correlation falls to 1/e at ``length`` [m]; its variance is
+    var tau_c = (1 / nu_p) sum_{d} W(d) rho_nu_p(b^|d|), W the autocorrelation of w / sum w and rho the copula
+    correlation (:func:`copula_correlation`). Solved for var tau_c = 1 / nu by the fixed point
+    nu_p = nu S(nu_p), S = sum_d W(d) rho (a contraction: S varies slowly with nu_p; 3-4 steps to 1e-9)."""
+    w = np.asarray(weights, float)
+    w = w / w.sum()
+    W = np.correlate(w, w, mode="full")
+    d = np.abs(np.arange(-(w.size - 1), w.size))
+    nup = float(nu)
+    b = 0.0
+    for _ in range(max_iter):
+        a, var = _hermite_coefficients(nup)
+        k = np.arange(1, a.size + 1)
+        lo, hi = 0.0, 1.0  # rho_g whose texture correlation is 1/e (as gaussian_correlation_for)
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if np.sum(a * mid**k) / var < math.exp(-1):
+                lo = mid
+            else:
+                hi = mid
+        rg = 0.5 * (lo + hi)
+        b = rg ** (spacing / length)  # exp(-spacing / length_g), length_g = length / (-ln rho_g)
+        rho = np.sum(a[None, :] * (b ** d)[:, None] ** k[None, :], axis=1) / var
+        new = float(nu) * float(np.sum(W * rho))
+        done = abs(new - nup) <= tol * nup
+        nup = new
+        if done:
+            break
+    return nup, b
