@@ -276,6 +276,15 @@ def cmd_rao(args):
             if not math.isfinite(v) or v <= 0:
                 raise ShipsimError(f"{name}: must be a number > 0, got {v!r}")
             over[key] = v
+    mp = _rao_mass_properties(args)  # the hull's own mass, KG/GM and radii (a --mesh only)
+    mesh_only = [w for v, w in mp.values() if w != "--gm-m"]
+    if mesh_only and args.mesh is None:
+        raise ShipsimError(f"{mesh_only[0]}: applies to a --mesh hull (the default LCU 1610 hull uses its own "
+                           "particulars)")
+    if "gm" in mp and "kg" in mp:
+        raise ShipsimError(f"{mp['kg'][1]}: give the height of G as KG or as GM ({mp['gm'][1]}), not both")
+    if "gm" in mp:
+        over["gm"] = mp["gm"][0]
     try:
         part = dataclasses.replace(LCU_1610, **over)
     except ValueError as e:
@@ -291,7 +300,9 @@ def cmd_rao(args):
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
     try:
-        res = bem.main_rao(args.mesh, tmp, particulars=part, speeds=speeds, max_panel_size=args.max_panel_size)
+        res = bem.main_rao(args.mesh, tmp, particulars=part, speeds=speeds, max_panel_size=args.max_panel_size,
+                           mass=mp.get("mass", (None,))[0], kg=mp.get("kg", (None,))[0],
+                           radii=tuple(mp.get(k, (None,))[0] for k in ("kxx", "kyy", "kzz")))
         os.replace(tmp, out)
     except ValueError as e:
         raise ShipsimError(f"shipsim rao: {e}") from None
@@ -300,7 +311,51 @@ def cmd_rao(args):
             tmp.unlink()
     print(f"shipsim: wrote {out}: {res['panels']} panels, BEM {res['bem_solve_s']:.1f} s, roll natural period "
           f"{res['roll_natural_period_s']:.2f} s")
+    if args.mesh is not None:
+        given = ", ".join(v[1].rsplit(": ", 1)[-1] for v in mp.values()) or "none"
+        print(f"shipsim: mass properties: mass {res['mass_kg']:.6g} kg, KG {res['kg_m']:.4g} m, GM_T "
+              f"{res['gm_t_m']:.4g} m, radii of gyration k_xx {res['radii_m'][0]:.4g} m, k_yy {res['radii_m'][1]:.4g} m,"
+              f" k_zz {res['radii_m'][2]:.4g} m (given: {given}; the others: rho V, the hull's own 0.40 B, 0.25 L, "
+              f"0.25 L{'' if ('gm' in mp or 'kg' in mp) else ', and GM ' + format(part.gm, 'g') + ' m assumed'})")
     return 0
+
+
+#: ``shipsim rao --mass-properties`` YAML keys -> (main_rao argument, the option of the same value)
+_MASS_KEYS = {"mass_kg": ("mass", "--mass-kg"), "kg_m": ("kg", "--kg-m"), "gm_m": ("gm", "--gm-m"),
+              "kxx_m": ("kxx", "--kxx-m"), "kyy_m": ("kyy", "--kyy-m"), "kzz_m": ("kzz", "--kzz-m")}
+
+
+def _rao_mass_properties(args):
+    """The hull's mass properties of ``shipsim rao``: {argument: (value [SI], where it was given)} from the options
+    and ``--mass-properties`` YAML (keys of _MASS_KEYS); each value finite and > 0, none given twice."""
+    from .errors import ConfigError
+    from .yamlio import read_yaml
+
+    out = {}
+    if args.mass_properties is not None:
+        path = args.mass_properties
+        try:
+            doc = read_yaml(path, "mass-properties file")
+        except ConfigError as e:
+            raise ShipsimError(f"--mass-properties {e}") from None
+        if not isinstance(doc, dict):
+            raise ShipsimError(f"--mass-properties {path}: must be a mapping of {', '.join(_MASS_KEYS)}")
+        for k, v in doc.items():
+            if k not in _MASS_KEYS:
+                raise ShipsimError(f"--mass-properties {path}: unknown key {k!r} (known: {', '.join(_MASS_KEYS)})")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+                raise ShipsimError(f"--mass-properties {path}: {k}: must be a number > 0, got {v!r}")
+            out[_MASS_KEYS[k][0]] = (float(v), f"{path}: {k}")
+    for key, (arg, opt) in _MASS_KEYS.items():
+        v = getattr(args, opt[2:].replace("-", "_"))
+        if v is None:
+            continue
+        if not math.isfinite(v) or v <= 0:
+            raise ShipsimError(f"{opt}: must be a number > 0, got {v!r}")
+        if arg in out:
+            raise ShipsimError(f"{opt}: also given as {out[arg][1]}; give it once")
+        out[arg] = (float(v), opt)
+    return out
 
 
 def cmd_sweep(args):
@@ -340,6 +395,40 @@ def cmd_sweep_report(args):
     return 0
 
 
+def cmd_ship(args):
+    """``shipsim ship [SCENARIO]``: the run's ship as built and loaded (ship.hull), from its own hydrostatics."""
+    from . import config
+    from .pipeline.build import build_hull
+    from .resources import scenario_path
+
+    cfg = config.load(scenario_path(args.scenario)) if args.scenario else config.validate({})
+    m = build_hull(cfg.ship, cfg.scene)
+    s = m.summary()
+    rows = [("ship", s["ship"]), ("hull", f"{s['hull']} (mesh sha256 {s['mesh_sha256'][:16]})")]
+    for key, label, unit, fmt in (
+            ("loa_m", "length overall", "m", ".2f"), ("lbp_m", "length between perpendiculars", "m", ".2f"),
+            ("lwl_m", "waterline length", "m", ".2f"), ("bwl_m", "waterline beam", "m", ".2f"),
+            ("depth_m", "depth to the deck", "m", ".2f"), ("volume_m3", "displaced volume", "m^3", ".1f"),
+            ("displacement_t", "mass", "t", ".1f"), ("draft_fwd_m", "draft forward", "m", ".3f"),
+            ("draft_aft_m", "draft aft", "m", ".3f"), ("draft_mean_m", "mean draft", "m", ".3f"),
+            ("trim_m", "trim (by the stern > 0)", "m", ".3f"), ("block_coefficient", "C_B (waterline)", "", ".3f"),
+            ("block_coefficient_lbp", "C_B (on L_pp)", "", ".3f"), ("waterplane_area_m2", "waterplane area", "m^2", ".1f"),
+            ("lcb_m", "LCB (forward of midships)", "m", ".3f"), ("lcg_m", "LCG", "m", ".3f"),
+            ("kb_m", "KB", "m", ".3f"), ("bm_t_m", "BM_T", "m", ".3f"), ("kg_m", "KG", "m", ".3f"),
+            ("gm_t_m", "GM_T", "m", ".3f"), ("gm_l_m", "GM_L", "m", ".2f"), ("k_xx_m", "radius of gyration k_xx", "m", ".3f"),
+            ("k_yy_m", "radius of gyration k_yy", "m", ".3f"), ("k_zz_m", "radius of gyration k_zz", "m", ".3f"),
+            ("height_m", "highest point above the waterline", "m", ".2f")):
+        if s.get(key) is not None:
+            rows.append((label, f"{s[key]:{fmt}} {unit}".rstrip()))
+    if s.get("published_draft_fwd_m") is not None:
+        rows.append(("published", f"drafts {s['published_draft_fwd_m']:.3f} m fwd, {s['published_draft_aft_m']:.3f} m "
+                                  f"aft, mass {s['published_mass_kg'] / 1000:.1f} t (docs/ship-model.md)"))
+    w = max(len(k) for k, _ in rows)
+    for k, val in rows:
+        print(f"{k:<{w}}  {val}")
+    return 0
+
+
 def build_parser():
     from . import __version__
 
@@ -353,6 +442,10 @@ def build_parser():
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--progress", action="store_true", help="progress bar even when stderr is not a terminal")
     r.set_defaults(func=cmd_run)
+    sh = sub.add_parser("ship", help="the scenario's ship as built and loaded: volume, drafts, mass, KG, GM, radii, "
+                                     "C_B (from the hull's own hydrostatics)")
+    sh.add_argument("scenario", nargs="?", help="a scenario file or packaged example (default: the default scenario)")
+    sh.set_defaults(func=cmd_ship)
     v = sub.add_parser("validate", help="check a scenario as a run would, without running it")
     v.add_argument("scenario")
     v.set_defaults(func=cmd_validate)
@@ -397,6 +490,13 @@ def build_parser():
                     help="the default ship's table (LCU 1610 hull) into --out; without --out, from a source checkout "
                          "only, its packaged table shipsim/data/rao/lcu1610_bem.csv (needs --overwrite)")
     ra.add_argument("--gm-m", type=float, default=None, help="transverse metacentric height (default: LCU 3.0 m)")
+    ra.add_argument("--mass-kg", type=float, default=None, help="a --mesh hull's mass (default: rho V, free floating)")
+    ra.add_argument("--kg-m", type=float, default=None, help="a --mesh hull's height of G above the keel (or --gm-m)")
+    for ax, frac in (("xx", "0.40 B"), ("yy", "0.25 L"), ("zz", "0.25 L")):
+        ra.add_argument(f"--k{ax}-m", type=float, default=None,
+                        help=f"a --mesh hull's radius of gyration k_{ax} about G (default: {frac} of the hull itself)")
+    ra.add_argument("--mass-properties", default=None, metavar="FILE.yaml",
+                    help="a --mesh hull's mass properties as YAML: mass_kg, kg_m or gm_m, kxx_m, kyy_m, kzz_m")
     ra.add_argument("--roll-damping", type=float, default=None,
                     help="total roll damping ratio at the roll resonance (default: LCU 0.10)")
     ra.add_argument("--speeds-kn", default="0,5.5,11", help="ship speeds of the table (default: 0,5.5,11)")
@@ -433,6 +533,9 @@ def build_parser():
     sr.add_argument("--markdown", default=None, help="write the report section (markdown) here")
     sr.add_argument("--overwrite", action="store_true", help="replace existing figures and files")
     sr.set_defaults(func=cmd_sweep_report)
+    from .isar.command import add_parser as _isar_parser  # shipsim isar SCENARIO|RESULT (shipsim/isar/command.py)
+
+    _isar_parser(sub)
     return p
 
 

@@ -29,6 +29,9 @@ from .solve import DRIFT_DAMPING, DRIFT_PERIOD
 BEM_MODEL_VERSION = "1"
 #: packaged table of the default ship, and the speeds it holds [m/s] (0, 5.5 and 11 kn)
 DEFAULT_TABLE = Path(__file__).resolve().parents[2] / "data" / "rao" / "lcu1610_bem.csv"
+#: packaged table of the box test hull (``ship.hull: box``: the earlier default, solved on its box mesh with the
+#: old LCU_1610 particulars, GM 3.0 m)
+BOX_TABLE = Path(__file__).resolve().parents[2] / "data" / "rao" / "box_bem.csv"
 DEFAULT_SPEEDS = (0.0, 5.5 * 1852 / 3600, 11.0 * 1852 / 3600)
 
 
@@ -135,10 +138,17 @@ def _cache_key(vertices, faces, ship, omega, hd, speeds, **kw):
 
 @functools.lru_cache(maxsize=1)
 def default_table():
-    """The packaged BEM table of the default ship (the LCU 1610 hull of :func:`shipsim.ship.hull.landing_craft_hull`
-    with the LCU_1610 particulars, speeds 0, 5.5 and 11 kn): no solve and no Capytaine. Loaded once per process
-    (a :class:`~shipsim.motion.rao.TableRAO` is read-only when called)."""
+    """The packaged BEM table of the default ship (the LCU 1610 as built at full load,
+    :func:`shipsim.ship.model.lcu1610`, with its weight estimate's mass, KG and radii; speeds 0, 5.5 and 11 kn): no
+    solve and no Capytaine. Loaded once per process (a :class:`~shipsim.motion.rao.TableRAO` is read-only when
+    called)."""
     return load_rao_table(DEFAULT_TABLE)
+
+
+@functools.lru_cache(maxsize=1)
+def box_table():
+    """The packaged BEM table of the box test hull (``ship.hull: box``; :data:`BOX_TABLE`)."""
+    return load_rao_table(BOX_TABLE)
 
 
 def _table_path(mesh, particulars, omega, headings_deg, speeds, cache_folder, **kw):
@@ -250,22 +260,47 @@ def write_bem_table(out_path, vertices, faces, particulars=LCU_1610, *, extra_he
     return info
 
 
+def hull_radii(vertices, faces, radii=None):
+    """Radii of gyration (k_xx, k_yy, k_zz) [m] about G of a hull mesh: the given ones (``radii``: three values,
+    each a number or None), the missing ones from the hull's **own** waterplane, DEFAULT_RADII times its beam, length
+    and length (:mod:`shipsim.ship.hydrostatics`), never another ship's."""
+    from ...ship.hydrostatics import DEFAULT_RADII
+    from ...ship.meshops import clip_mesh
+
+    given = (None, None, None) if radii is None else tuple(radii)
+    if len(given) != 3:
+        raise ValueError(f"radii: three values (k_xx, k_yy, k_zz) expected, got {radii!r}")
+    v, _ = clip_mesh(np.asarray(vertices, float), np.asarray(faces, np.int64))
+    wl = v[np.abs(v[:, 2]) < 1e-9 * max(float(-v[:, 2].min()), 1.0)]
+    wl = wl if len(wl) else v
+    beam, length = float(np.ptp(wl[:, 1])), float(np.ptp(wl[:, 0]))
+    own = (DEFAULT_RADII[0] * beam, DEFAULT_RADII[1] * length, DEFAULT_RADII[2] * length)
+    return tuple(float(o if g is None else g) for g, o in zip(given, own))
+
+
 def main_rao(mesh_path, out_path, *, particulars=LCU_1610, omega=None, headings_deg=None, speeds=None,
-             max_panel_size=None, gm=None, kg=None, radii=None, roll_damping=None, n_threads=None):
+             max_panel_size=None, mass=None, gm=None, kg=None, radii=None, roll_damping=None, n_threads=None):
     """CLI entry (``shipsim rao --mesh HULL --out TABLE``): read a PLY/OBJ hull in the body frame, solve, write
-    the CSV table. ``mesh_path`` None: the default LCU hull (shipsim.ship.hull.landing_craft_hull). Returns a
-    summary dict (panels, times, roll natural period, output path)."""
+    the CSV table. ``mesh_path`` None: the default LCU hull (shipsim.ship.hull.landing_craft_hull) with the
+    particulars' dimensions for the default radii; a mesh: its own mass properties, ``mass`` [kg] (default rho V),
+    ``kg`` [m] or ``gm`` [m], ``radii`` (k_xx, k_yy, k_zz) [m] about G, any of them None for the hull's own default
+    (:func:`hull_radii`). Returns a summary dict (panels, times, roll natural period, the mass properties used,
+    output path)."""
     from ...ship.hull import landing_craft_hull
     from ...ship.mesh import read_mesh
 
     vertices, faces = landing_craft_hull() if mesh_path is None else read_mesh(mesh_path)
+    if mesh_path is not None:
+        radii = hull_radii(vertices, faces, radii)
     t0 = time.perf_counter()
     info = write_bem_table(out_path, vertices, faces, particulars, omega=omega, headings_deg=headings_deg,
-                           speeds=speeds, max_panel_size=max_panel_size, gm=gm, kg=kg, radii=radii,
+                           speeds=speeds, max_panel_size=max_panel_size, mass=mass, gm=gm, kg=kg, radii=radii,
                            roll_damping=roll_damping, n_threads=n_threads)
+    hy = info["hydro"]
     return {"out": str(out_path), "panels": info["panels"], "lid_panels": info["lid_panels"],
             "bem_solve_s": info["bem_solve_s"], "total_s": time.perf_counter() - t0,
-            "roll_natural_period_s": 2 * math.pi / info["roll_natural_frequency_rad_s"]}
+            "roll_natural_period_s": 2 * math.pi / info["roll_natural_frequency_rad_s"],
+            "mass_kg": hy.mass, "kg_m": hy.kg, "gm_t_m": hy.gm_t, "radii_m": hy.radii_of_gyration}
 
 
 def source_checkout():
@@ -303,8 +338,19 @@ def table_destination(out=None):
 
 
 def build_default_table(out_path=None, n_threads=None):
-    """Solve the default ship's table (LCU 1610 box hull, LCU_1610 particulars, default frequencies and headings,
-    speeds 0, 5.5 and 11 kn) into ``out_path``; None: the packaged table, from a source checkout only
-    (:func:`table_destination`). Returns :func:`main_rao`'s summary."""
-    return main_rao(None, table_destination(out_path), particulars=LCU_1610, speeds=DEFAULT_SPEEDS,
-                    n_threads=n_threads)
+    """Solve the default ship's table (the LCU 1610 as built at full load, :func:`shipsim.ship.model.lcu1610`: its
+    mesh, its hydrostatic particulars and its weight estimate's mass, KG and radii of gyration; default
+    frequencies and headings, speeds 0, 5.5 and 11 kn) into ``out_path``; None: the packaged table, from a source
+    checkout only (:func:`table_destination`). Returns a summary as :func:`main_rao`'s."""
+    from ...ship.model import lcu1610
+
+    out = table_destination(out_path)
+    model = lcu1610("full")
+    vertices, faces = model.mesh()
+    t0 = time.perf_counter()
+    info = write_bem_table(out, vertices, faces, model.particulars(), speeds=DEFAULT_SPEEDS, n_threads=n_threads,
+                           extra_header={"hull_model": "shipsim.ship.model.lcu1610('full'), docs/ship-model.md"},
+                           **model.bem_inputs())
+    return {"out": str(out), "panels": info["panels"], "lid_panels": info["lid_panels"],
+            "bem_solve_s": info["bem_solve_s"], "total_s": time.perf_counter() - t0,
+            "roll_natural_period_s": 2 * math.pi / info["roll_natural_frequency_rad_s"]}
