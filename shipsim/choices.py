@@ -39,6 +39,13 @@ RangeGate = Literal["auto", "track", "fixed"]
 PoMaterial = Literal["pec", "fresnel"]
 #: built-in ships
 ShipModel = Literal["lcu1610"]
+#: loadings of the LCU 1610 (shipsim.ship.model.lcu1610)
+Loading = Literal["full", "light"]
+#: parametric hull forms (shipsim.ship.model.parametric)
+HullForm = Literal["lcu1610", "box", "wigley", "s175", "parametric"]
+SectionForm = Literal["box", "vee"]
+BowForm = Literal["raked", "square"]
+SternForm = Literal["transom", "raked"]
 #: sources of the RAOs: BEM from the hull mesh (shipped table for the default ship), closed form, a CSV table
 RaoSource = Literal["bem", "closed_form", "table"]
 #: products a sweep keeps per member (shipsim.sweep)

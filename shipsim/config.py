@@ -36,7 +36,7 @@ from pydantic_core import PydanticCustomError
 from .errors import ConfigError, short_repr
 from .choices import (DOFS, RANGE_BIN_MODES, ClutterKind, Dof, EarthModel, LengthMode, PoMaterial, Polarization,
                       PulseWindow, RangeBinMode, RangeGate, RaoSource, RetraceMode, RoughnessKind, SeaPathMode,
-                      ShipModel, SpectrumKind, SpreadingKind, StftWindow)
+                      ShipModel, HullForm, Loading, BowForm, SternForm, SectionForm, SpectrumKind, SpreadingKind, StftWindow)
 
 #: the largest seed (HDF5 and numpy both take it as a signed 64-bit attribute)
 MAX_SEED = 2**63 - 1
@@ -273,35 +273,124 @@ class Sea(_Section):
         return data
 
 
-class Ship(_Section):
-    """The ship: particulars (overrides of the LCU 1610), RAOs, scatterers and hull mesh."""
+class Block(_Section):
+    """A superstructure block of a parametric ship: a box of given centre and size (construction frame: x forward
+    from midships, y to port, z above the baseline)."""
 
-    model: Annotated[ShipModel, TEXT] = Field("lcu1610", description="base ship whose particulars the keys below "
-                                                                  "override")
+    name: TextOrNull = Field(None, description="name of the block (its points are labelled with it)")
+    x_m: Number = Field(..., description="centre, forward of midships")
+    y_m: Number = Field(0.0, description="centre, to port of the centre line")
+    z_m: Number = Field(..., ge=0, description="bottom of the block above the baseline")
+    length_m: Number = Field(..., gt=0, description="length (along x)")
+    width_m: Number = Field(..., gt=0, description="width (along y)")
+    height_m: Number = Field(..., gt=0, description="height")
+
+
+class Mast(_Section):
+    """The mast of a parametric ship: a vertical square post."""
+
+    x_m: Number = Field(..., description="position, forward of midships")
+    y_m: Number = Field(0.0, description="position, to port of the centre line")
+    top_m: Number = Field(..., gt=0, description="top above the baseline")
+    base_m: NumberOrNull = Field(None, ge=0, description="foot above the baseline (default: the deck)")
+    section_m: Number = Field(0.3, gt=0, le=5, description="side of its square section")
+
+
+class Parametric(_Section):
+    """A ship from its particulars (``ship.hull: parametric``): a hard-chined hull, flat-bottomed or vee, vertical
+    sides, raked or square ends whose rakes are solved for the block coefficient, superstructure blocks and a
+    mast (docs/ship-model.md)."""
+
+    name: TextOrNull = Field(None, description="name of the ship")
+    length_m: Number = Field(..., gt=1, le=500, description="length between perpendiculars")
+    beam_m: Number = Field(..., gt=0.5, le=100, description="beam")
+    draught_m: Number = Field(..., gt=0.05, le=30, description="design draught, even keel")
+    depth_m: Number = Field(..., gt=0.1, le=60, description="depth, baseline to the deck at the side")
+    block_coefficient: Annotated[NumberOrNull, In(0.3, 1.0)] = Field(
+        None, description="block coefficient C_B at the design draught (default: rakes of 30 % of the length)")
+    section: Annotated[SectionForm, TEXT] = Field("box", description="midship section: box (flat bottom, vertical "
+                                                                     "sides) or vee (deadrise_deg)")
+    deadrise_deg: Annotated[Number, In(0, 40)] = Field(12.0, description="deadrise of a vee section")
+    bow: Annotated[BowForm, TEXT] = Field("raked", description="bow: raked (the bottom rises to the deck at the "
+                                                               "bow) or square (a vertical stem)")
+    stern: Annotated[SternForm, TEXT] = Field("transom", description="stern: transom (immersed by "
+                                                                     "transom_immersion of the draught) or raked")
+    transom_immersion: Annotated[Number, In(0, 1)] = Field(0.3, description="immersed fraction of the draught at "
+                                                                            "the transom")
+    kg_m: NumberOrNull = Field(None, gt=0, description="height of G above the baseline (default: 0.6 depth, an "
+                                                       "estimate)")
+    radii_m: Optional[Annotated[list[Number], LIST]] = Field(
+        None, description="radii of gyration k_xx, k_yy, k_zz about G (default 0.40 B, 0.25 L, 0.25 L)")
+    superstructure: Annotated[list[Block], LIST] = Field(default_factory=list,
+                                                         description="superstructure blocks")
+    mast: Optional[Mast] = Field(None, description="the mast")
+
+    @field_validator("radii_m")
+    @classmethod
+    def _three(cls, v):
+        if v is not None and (len(v) != 3 or any(r <= 0 for r in v)):
+            _fail(f"must be three radii > 0 (k_xx, k_yy, k_zz), got {short_repr(v)}")
+        return v
+
+    @model_validator(mode="after")
+    def _sizes(self):
+        if self.draught_m >= self.depth_m:
+            _fail(f"ship.parametric.draught_m: must be below depth_m ({self.depth_m:g}), got {self.draught_m:g}")
+        return self
+
+
+#: named hulls of ship.hull (anything else is a mesh file)
+HULL_NAMES = ("lcu1610", "box", "wigley", "s175", "parametric")
+#: particulars a named hull is rebuilt with (the others refuse them)
+_REBUILT = {"box": ("length_m", "beam_m", "draught_m"), "wigley": ("length_m", "beam_m", "draught_m")}
+
+
+class Ship(_Section):
+    """The ship: its hull (the one source of the mesh, the points, the hydrostatics and the RAOs), loading, RAOs
+    and scatterers."""
+
+    hull: Text = Field("lcu1610", description="the ship: lcu1610 (the LCU 1610 as built), box (the earlier box test "
+                                              "hull), wigley, s175 (from its offsets in ../shared/data/s175), "
+                                              "parametric (ship.parametric), or a PLY/OBJ hull mesh (body frame, "
+                                              "metres, waterline z = 0; relative to the scenario file)")
+    loading: Annotated[Loading, TEXT] = Field("full", description="loading of the lcu1610: full (381 t) or light "
+                                                                  "(203 t)")
+    parametric: Optional[Parametric] = Field(None, description="the particulars of ship.hull: parametric")
+    model: Annotated[ShipModel, TEXT] = Field("lcu1610", description="kept for old scenarios (the ship is "
+                                                                  "ship.hull)")
     speed_kn: Annotated[Number, In(0, 60)] = Field(5.0, description="ship speed through the water")
-    length_m: NumberOrNull = Field(None, gt=0, description="length between perpendiculars")
-    beam_m: NumberOrNull = Field(None, gt=0, description="beam")
-    draught_m: NumberOrNull = Field(None, gt=0, description="draught")
-    block_coefficient: Annotated[NumberOrNull, In(0.2, 1.0)] = Field(None, description="block coefficient C_B")
-    gm_m: NumberOrNull = Field(None, gt=0, description="transverse metacentric height GM")
-    roll_period_s: NumberOrNull = Field(None, gt=0, description="natural roll period (default: the IMO Intact "
-                                                                "Stability Code estimate from B, T, L and GM)")
+    length_m: NumberOrNull = Field(None, gt=0, description="length of the box or wigley hull (rebuilt with it; the "
+                                                           "other hulls refuse it)")
+    beam_m: NumberOrNull = Field(None, gt=0, description="beam of the box or wigley hull (rebuilt with it)")
+    draught_m: NumberOrNull = Field(None, gt=0, description="draught of the box or wigley hull (rebuilt with it)")
+    block_coefficient: Annotated[NumberOrNull, In(0.2, 1.0)] = Field(None, description="refused: the block "
+                                                                                      "coefficient comes from the "
+                                                                                      "hull (ship.parametric for "
+                                                                                      "a ship of your own)")
+    gm_m: NumberOrNull = Field(None, gt=0, description="transverse metacentric height GM: moves the hull's centre "
+                                                       "of gravity to give it (every model: BEM, closed form, "
+                                                       "shipsim ship); default: GM from the hull's weight estimate "
+                                                       "and hydrostatics")
+    roll_period_s: NumberOrNull = Field(None, gt=0, description="natural roll period of the closed-form RAOs "
+                                                                "(default: the IMO Intact Stability Code estimate "
+                                                                "from B, T, L and GM)")
     roll_damping: Annotated[NumberOrNull, In(1e-4, 1.99)] = Field(None, description="roll damping ratio zeta")
     rao: Annotated[RaoSource, TEXT] = Field(
-        "bem", description="RAO source: bem (BEM from the hull mesh by Capytaine; the default ship's table is "
-                           "shipped, another hull or GM is solved once and cached, and needs the bem extra), "
-                           "closed_form (from the main particulars), or table (ship.rao_table; implied by it)")
+        "bem", description="RAO source: bem (BEM of the hull by Capytaine; the tables of the lcu1610 at full load "
+                           "and of the box are shipped, another hull or loading is solved once and cached, and "
+                           "needs the bem extra), closed_form (from the hull's particulars), or table "
+                           "(ship.rao_table; implied by it)")
     rao_table: TextOrNull = Field(None, description="RAO table CSV (docs/models.md) used with ship.rao: table "
                                                     "(implied when only rao_table is given); relative to the "
                                                     "scenario file")
-    scatterers: Text = Field("lcu1610", description="scatterer set: lcu1610 (built-in 100 points), or a YAML/CSV "
-                                                    "point file or a PLY/OBJ mesh to sample (relative to the "
-                                                    "scenario file)")
+    scatterers: Text = Field("hull", description="scatterer set: hull (derived from the hull's plates, edges and "
+                                                 "corners; lcu1610 is the old name of the same), or a YAML/CSV "
+                                                 "point file or a PLY/OBJ mesh to sample (relative to the "
+                                                 "scenario file)")
     num_points: Annotated[Integer, In(1, 100000)] = Field(100, description="points sampled from a mesh given as "
                                                                            "ship.scatterers")
-    hull_mesh: TextOrNull = Field(None, description="hull mesh (PLY/OBJ, body frame, metres, waterline z = 0) of "
-                                                    "the ray-traced target, of the po backend's surface and of the "
-                                                    "BEM RAOs (default: the LCU 1610 hull)")
+    hull_mesh: TextOrNull = Field(None, description="a hull mesh file (as ship.hull: <file>; kept for old "
+                                                    "scenarios)")
 
     @model_validator(mode="before")
     @classmethod
@@ -310,19 +399,52 @@ class Ship(_Section):
             data = {**data, "rao": "table"}
         return data
 
+    @property
+    def hull_kind(self):
+        """The hull's name, or 'mesh' for a mesh file (ship.hull or ship.hull_mesh)."""
+        if self.hull_mesh is not None:
+            return "mesh"
+        return self.hull if self.hull in HULL_NAMES else "mesh"
+
+    @property
+    def hull_file(self):
+        """The hull mesh file (ship.hull_mesh, or ship.hull when it is a file), or None."""
+        if self.hull_mesh is not None:
+            return self.hull_mesh
+        return None if self.hull in HULL_NAMES else self.hull
+
     @model_validator(mode="after")
     def _rao_inputs(self):
         if self.rao == "table" and self.rao_table is None:
             _fail("ship.rao: 'table' needs ship.rao_table (a CSV file)")
         if self.rao != "table" and self.rao_table is not None:
             _fail(f"ship.rao_table: given with ship.rao = {self.rao!r}; give ship.rao: table, or drop rao_table")
-        if self.rao == "bem":
-            closed = [k for k in ("length_m", "beam_m", "draught_m", "block_coefficient", "roll_period_s")
-                      if getattr(self, k) is not None]
-            if closed:
-                _fail(f"ship.{closed[0]}: applies to the closed-form RAOs, but ship.rao is 'bem', whose hull comes "
-                      "from the mesh (ship.hull_mesh) and whose roll period from the mesh's inertia and added "
-                      "inertia; give a hull mesh of that ship, or ship.rao: closed_form")
+        if self.hull_mesh is not None and self.hull != "lcu1610":
+            _fail(f"ship.hull_mesh: given with ship.hull = {self.hull!r}; give the mesh file as ship.hull")
+        kind = self.hull_kind
+        if kind == "parametric" and self.parametric is None:
+            _fail("ship.hull: 'parametric' needs the ship.parametric section (length_m, beam_m, draught_m, "
+                  "depth_m, ...)")
+        if kind != "parametric" and self.parametric is not None:
+            _fail(f"ship.parametric: given with ship.hull = {self.hull!r}; set ship.hull: parametric")
+        if self.loading != "full" and kind != "lcu1610":
+            _fail(f"ship.loading: {self.loading!r} applies to the lcu1610 hull, got ship.hull = {self.hull!r}")
+        for key in ("length_m", "beam_m", "draught_m", "block_coefficient"):
+            if getattr(self, key) is None or key in _REBUILT.get(kind, ()):
+                continue
+            where = {"lcu1610": "the LCU 1610 is built as designed (docs/ship-model.md)",
+                     "s175": "the S-175 is built from its offsets", "mesh": "the hull is the mesh file",
+                     "parametric": "give it in ship.parametric", "box": "the box has C_B = 1",
+                     "wigley": "the Wigley hull has C_B = 4/9"}[kind]
+            _fail(f"ship.{key}: refused for ship.hull = {self.hull if kind != 'mesh' else 'a mesh file'!r}: "
+                  f"{where}; describe another ship with ship.hull: parametric (length_m, beam_m, draught_m, "
+                  "block_coefficient in ship.parametric), so that its mesh, points, hydrostatics and RAOs agree")
+        if self.rao == "bem" and self.roll_period_s is not None:
+            _fail("ship.roll_period_s: applies to the closed-form RAOs, but ship.rao is 'bem', whose roll period "
+                  "comes from the hull's inertia and added inertia; give ship.gm_m, or ship.rao: closed_form")
+        if self.scatterers == "lcu1610" and kind != "lcu1610":
+            _fail(f"ship.scatterers: 'lcu1610' is the LCU's own point set, but ship.hull is {self.hull!r}; use "
+                  "ship.scatterers: hull (the points of this hull)")
         return self
 
 
@@ -794,11 +916,12 @@ def load(path):
         raise ConfigError(f"{path}: scenario must be a mapping, got {short_repr(user)}")
     base = path.resolve().parent
     user = copy.deepcopy(user)
-    for sect, key in (("ship", "rao_table"), ("ship", "scatterers"), ("ship", "hull_mesh"), (None, "scene")):
+    for sect, key in (("ship", "rao_table"), ("ship", "scatterers"), ("ship", "hull_mesh"), (None, "scene"),
+                      ("ship", "hull")):
         holder = user if sect is None else user.get(sect)
         if isinstance(holder, dict):
             v = holder.get(key)
-            if isinstance(v, str) and v and v != "lcu1610" and not Path(v).is_absolute():
+            if isinstance(v, str) and v and v not in ("lcu1610", "hull", *HULL_NAMES) and not Path(v).is_absolute():
                 holder[key] = str((base / v).resolve())
     if user.get("name") is None:
         stem = re.sub(r"[^A-Za-z0-9._-]", "_", path.stem).lstrip("._-")[:128] or "scenario"

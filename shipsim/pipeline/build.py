@@ -62,32 +62,87 @@ def build_spectrum(sea):
     return _as_config_error("sea", make_spectrum, sea.spectrum, hs, tp=tp, gamma=sea.gamma)
 
 
-def build_ship(ship, scene=None):
-    """(ShipParticulars, RAO callable) from the ``ship`` section; ``scene``: the run's scene XML (its hull is the
-    BEM hull when ``ship.hull_mesh`` is not given, as it is the ray tracers' target)."""
-    from ..motion.rao import LCU_1610, ClosedFormRAO, load_rao_table
+_HULLS = {}
 
-    over = {"length": ship.length_m, "beam": ship.beam_m, "draught": ship.draught_m,
-            "block_coefficient": ship.block_coefficient, "gm": ship.gm_m, "roll_period": ship.roll_period_s,
-            "roll_damping": ship.roll_damping}
-    part = _as_config_error("ship", dataclasses.replace, LCU_1610, **{k: v for k, v in over.items() if v is not None})
+
+def build_hull(ship, scene=None):
+    """The run's :class:`shipsim.ship.model.HullModel` from the ``ship`` section (``ship.hull``, ``ship.loading``,
+    ``ship.parametric``, and the particulars a hull is rebuilt with: docs/ship-model.md); ``scene``: the run's
+    scene XML, whose hull mesh is the ship when ``ship.hull`` is left at its default and that mesh is not the
+    packaged LCU 1610 hull. Built once per process for each distinct input."""
+    import filecmp
+    import json
+
+    from ..ship import model as hm
+
+    kind = ship.hull_kind
+    path = ship.hull_file
+    if kind == "lcu1610" and scene is not None:
+        from ..resources import mesh_path
+        from ..rt.scenefile import scene_files
+
+        sh = scene_files(scene, None)[1]
+        if not filecmp.cmp(sh, mesh_path("lcu1610.ply"), shallow=False):
+            kind, path = "mesh", sh
+    key = json.dumps([kind, path, ship.loading, ship.length_m, ship.beam_m, ship.draught_m, ship.gm_m,
+                      ship.roll_damping, ship.parametric.model_dump() if ship.parametric is not None else None,
+                      os.path.getmtime(path) if path and os.path.isfile(path) else None], default=str)
+    if key in _HULLS:
+        return _HULLS[key]
+    if kind == "mesh":
+        model = _as_config_error("ship.hull", hm.from_mesh, path, gm=ship.gm_m)
+    elif kind == "lcu1610":
+        model = hm.lcu1610(ship.loading)
+    elif kind == "box":
+        model = _as_config_error("ship", hm.box_hull, ship.length_m, ship.beam_m, ship.draught_m, gm=ship.gm_m)
+    elif kind == "wigley":
+        kw = {k: v for k, v in (("length", ship.length_m), ("beam", ship.beam_m), ("draught", ship.draught_m))
+              if v is not None}
+        model = _as_config_error("ship", hm.wigley, **kw)
+    elif kind == "s175":
+        model = _as_config_error("ship.hull", hm.s175)
+    else:
+        model = _as_config_error("ship.parametric", hm.parametric, ship.parametric.model_dump())
+    if ship.gm_m is not None and kind not in ("box", "mesh"):
+        model = model.with_gm(ship.gm_m)
+    if ship.roll_damping is not None:
+        import dataclasses as dc
+
+        model = dc.replace(model, roll_damping=float(ship.roll_damping),
+                           closed_form=None if model.closed_form is None else dc.replace(
+                               model.closed_form, roll_damping=float(ship.roll_damping)))
+    _HULLS[key] = model
+    return model
+
+
+def build_ship(ship, scene=None, hull=None):
+    """(ShipParticulars, RAO callable) from the ``ship`` section: the particulars of the run's hull
+    (:func:`build_hull`; its hydrostatics, or the box's stated set) and its RAOs (``ship.rao``)."""
+    from ..motion.rao import ClosedFormRAO, load_rao_table
+
+    model = build_hull(ship, scene) if hull is None else hull
+    part = model.particulars()
+    if ship.roll_period_s is not None:
+        part = _as_config_error("ship", dataclasses.replace, part, roll_period=float(ship.roll_period_s))
     if ship.rao == "table":
         return part, load_rao_table(ship.rao_table)
     if ship.rao == "closed_form":
         return part, ClosedFormRAO(part)
-    return part, bem_raos(ship, part, scene)
+    return part, bem_raos(ship, part, model)
 
 
 class PendingBEM:
     """RAOs by a BEM solve that the cache does not hold yet: solved on the first call (in
     :func:`build_motion`, before the first pulse), so ``shipsim validate`` stays quick. Callable like a
-    :class:`~shipsim.motion.rao.TableRAO`; ``mesh``: the hull mesh path (None: the default LCU hull)."""
+    :class:`~shipsim.motion.rao.TableRAO`; ``mesh``: the hull mesh path (or None), ``arrays`` its (vertices,
+    faces), ``loading``: the hull's mass, kg and radii (:meth:`~shipsim.ship.model.HullModel.bem_inputs`)."""
 
-    def __init__(self, mesh, particulars, on_progress=None, arrays=None):
+    def __init__(self, mesh, particulars, on_progress=None, arrays=None, loading=None):
         import threading
 
         self.mesh, self.particulars, self.on_progress = mesh, particulars, on_progress
-        self._arrays = arrays  # (vertices, faces) already read by bem_raos, so the solve does not read them again
+        self._arrays = arrays
+        self.loading = dict(loading or {})
         self._table = None
         self._lock = threading.Lock()
 
@@ -98,67 +153,60 @@ class PendingBEM:
 
                 if self.on_progress is not None:
                     self.on_progress("solving the BEM RAOs of the hull (cached for later runs)")
-                self._table = bem.bem_table(self._mesh_arrays(), self.particulars, speeds=bem.DEFAULT_SPEEDS)
+                self._table = bem.bem_table(self._mesh_arrays(), self.particulars, speeds=bem.DEFAULT_SPEEDS,
+                                            **self.loading)
             return self._table
 
     def _mesh_arrays(self):
         if self._arrays is not None:
             return self._arrays
-        from ..ship.hull import landing_craft_hull
         from ..ship.mesh import read_mesh
 
-        return landing_craft_hull() if self.mesh is None else read_mesh(self.mesh)
+        return read_mesh(self.mesh)
 
     def __call__(self, omega, chi, speed=0.0):
         return self.table()(omega, chi, speed)
 
 
-def bem_raos(ship, part, scene=None):
-    """The ``ship.rao: bem`` RAOs: the packaged table for the default hull and particulars (no solve, no
-    Capytaine), else the cached table of this hull and particulars, else a :class:`PendingBEM` (which needs
-    Capytaine: checked here, before the first pulse). The hull is ``ship.hull_mesh``, else the scene's hull mesh
-    (the file the Sionna and PO backends pose), else the packaged LCU 1610 hull."""
+def bem_raos(ship, part, model):
+    """The ``ship.rao: bem`` RAOs of the hull ``model``: the packaged table of the LCU 1610 at full load (or of the
+    box test hull) when the hull and its loading are those (no solve, no Capytaine), else the cached table of this
+    hull and loading, else a :class:`PendingBEM` (which needs Capytaine: checked here, before the first pulse)."""
     import importlib.util
 
     from ..motion import bem
-    from ..motion.rao import LCU_1610
-    from ..resources import mesh_path
 
-    hull = ship.hull_mesh
-    if hull is None and scene is not None:
-        from ..rt.scenefile import scene_files
-
-        import filecmp
-
-        hull = scene_files(scene, None)[1]
-        if filecmp.cmp(hull, mesh_path("lcu1610.ply"), shallow=False):  # the packaged hull (or a copy of it)
-            hull = None
-    if hull is None and part == LCU_1610:
+    plain = ship.gm_m is None and ship.roll_damping is None
+    if plain and model.name == "lcu1610" and model.info.get("loading") == "full":
         return bem.default_table()
-    if hull is not None:
-        from ..ship.mesh import read_hull_mesh
-
-        mesh = _as_config_error("ship.hull_mesh", read_hull_mesh, hull)
-    else:
-        from ..ship.hull import landing_craft_hull
-
-        mesh = landing_craft_hull()
-    cached = bem.cached_bem_table(mesh, part, speeds=bem.DEFAULT_SPEEDS)
+    if plain and model.name == "box" and all(x is None for x in (ship.length_m, ship.beam_m, ship.draught_m)):
+        return bem.box_table()
+    mesh = model.mesh()
+    loading = model.bem_inputs()
+    cached = bem.cached_bem_table(mesh, part, speeds=bem.DEFAULT_SPEEDS, **loading)
     if cached is not None:
         return cached
     if importlib.util.find_spec("capytaine") is None:
-        what = f"the hull {hull}" if hull else "these particulars (ship.gm_m, ship.roll_damping)"
+        what = f"the hull {ship.hull_file}" if ship.hull_file else f"the {model.name} hull and this loading"
         raise ConfigError(f"ship.rao: 'bem' for {what} needs a BEM solve, and Capytaine is not installed: "
                           "pip install 'shipsim[bem]', or set ship.rao: closed_form")
-    return PendingBEM(hull, part, arrays=mesh)
+    return PendingBEM(model.info.get("path"), part, arrays=mesh, loading=loading)
 
 
-def build_scatterers(ship, rng=None):
-    """The scatterer set of the ``ship`` section (mesh sampling seeded from ``rng``, the run's mesh stream)."""
-    from ..ship.scatterers import landing_craft_scatterers, load_scatterers
+def build_scatterers(ship, rng=None, hull=None, wavelength=0.1, grazing_rad=0.0):
+    """The scatterer set of the ``ship`` section: the hull's own points (``ship.scatterers: hull``, derived from
+    its mesh at the radar's ``wavelength`` [m] and grazing angle, :func:`shipsim.ship.points.hull_points`; the
+    box test hull keeps its 100 hand-placed points), or a file (mesh sampling seeded from ``rng``, the run's mesh
+    stream)."""
+    from ..ship.scatterers import load_scatterers
 
-    if ship.scatterers == "lcu1610":
-        return landing_craft_scatterers()
+    if ship.scatterers in ("hull", "lcu1610"):
+        from ..ship.points import hull_points
+
+        model = build_hull(ship) if hull is None else hull
+        if model.legacy_points is not None:
+            return model.legacy_points
+        return hull_points(model, wavelength, grazing_rad=grazing_rad)
     seed = int(rng.integers(2**31)) if rng is not None else 0
     return load_scatterers(ship.scatterers, num_points=ship.num_points, seed=seed)
 
@@ -388,9 +436,14 @@ def plan(cfg, to_file=False):
     rngs = streams(cfg.seed)  # the plan uses only the mesh stream; the run makes its own set
     radar = build_radar(cfg.radar)
     spectrum = build_spectrum(cfg.sea)
-    if cfg.ship.hull_mesh is not None and not os.path.isfile(cfg.ship.hull_mesh):
-        raise ConfigError(f"ship.hull_mesh: {cfg.ship.hull_mesh}: file not found")
-    part, rao = build_ship(cfg.ship, cfg.scene)
+    hull_file = cfg.ship.hull_file
+    if hull_file is not None and not os.path.isfile(hull_file):
+        key = "ship.hull_mesh" if cfg.ship.hull_mesh is not None else "ship.hull"
+        raise ConfigError(f"{key}: {hull_file}: file not found")
+    if cfg.scene is not None and not os.path.isfile(cfg.scene):
+        raise ConfigError(f"scene: {cfg.scene}: scene file not found")
+    hull = build_hull(cfg.ship, cfg.scene)
+    part, rao = build_ship(cfg.ship, cfg.scene, hull)
     notices = []
     speed = cfg.ship.speed_kn * KNOT
     table_speeds = getattr(rao, "speed", None)
@@ -399,7 +452,8 @@ def plan(cfg, to_file=False):
                        f"({float(np.max(table_speeds)) / KNOT:.3g} kn); its RAOs are held at that speed")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        scat = build_scatterers(cfg.ship, rngs["mesh"])
+        scat = build_scatterers(cfg.ship, rngs["mesh"], hull, radar.wavelength,
+                                math.atan2(float(cfg.radar.height_m), float(cfg.geometry.range_m)))
     notices += [str(w.message) for w in caught]  # e.g. the loaders' SubmergedScatterersWarning
     if cfg.scene is not None and not os.path.isfile(cfg.scene):
         raise ConfigError(f"scene: {cfg.scene}: scene file not found")
@@ -419,8 +473,11 @@ def plan(cfg, to_file=False):
     sea = build_sea_surface(cfg.sea, radar.carrier, cfg.radar.polarization, getattr(spectrum, "hs", 0.0))
     clutter, clutter_notes = build_clutter(cfg, radar, window, track, scat, spectrum)
     notices += clutter_notes
+    from ..ship.model import mesh_file
+
+    hull_path = hull.info.get("path") or mesh_file(hull)  # the file of the po and Sionna backends' hull
     backend, backend_notes = backend_spec(cfg, dict(radar=radar, scatterers=scat, sea=sea, scene=cfg.scene,
-                                                    hull_mesh=cfg.ship.hull_mesh, particulars=part))
+                                                    hull_mesh=hull_path, particulars=part))
     notices += backend_notes
     rao_label = {"table": f"ship.rao_table ({cfg.ship.rao_table})", "bem": "ship.rao (BEM RAOs)"}.get(
         cfg.ship.rao, "ship (closed-form RAOs)")

@@ -14,11 +14,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import ConfigError
-from ..ship.hull import landing_craft_hull, sea_plane
+from ..ship.hull import sea_plane
 from ..ship.mesh import write_ply
 
 XML = """<scene version="2.1.0">
-    <!-- shipsim scene: LCU 1610 landing craft and a flat sea. Frames: docs/conventions.md (earth z up,
+    <!-- shipsim scene: the LCU 1610 landing craft as built (shipsim.ship.model, full load) and a flat sea. Frames: docs/conventions.md (earth z up,
          radar at the origin, line of sight along +x). Regenerate with `shipsim scene`. -->
 
     <!-- Sea water, ITU-R P.527-6 (double Debye with Meissner-Wentz salinity terms), {freq_ghz:g} GHz, {temp_c:g} degC, {sal:g} psu:
@@ -100,7 +100,9 @@ def write_scene(folder="scenes", frequency_hz=3.0e9, temperature_c=20.0, salinit
     sig = float(effective_conductivity(frequency_hz, temperature_c, salinity_psu))
     folder = Path(folder)
     (folder / "meshes").mkdir(parents=True, exist_ok=True)
-    v, f = landing_craft_hull()
+    from ..ship.model import lcu1610
+
+    v, f = lcu1610("full").mesh()  # the LCU 1610 as built (shipsim.ship.model), full load
     atomic_write(folder / "meshes" / "lcu1610.ply", lambda tmp: write_ply(tmp, v, f), overwrite)
     v2, f2 = sea_plane()
     atomic_write(folder / "meshes" / "sea.ply", lambda tmp: write_ply(tmp, v2, f2), overwrite)

@@ -1,5 +1,5 @@
 <scene version="2.1.0">
-    <!-- shipsim scene: LCU 1610 landing craft and a flat sea. Frames: docs/conventions.md (earth z up,
+    <!-- shipsim scene: the LCU 1610 landing craft as built (shipsim.ship.model, full load) and a flat sea. Frames: docs/conventions.md (earth z up,
          radar at the origin, line of sight along +x). Regenerate with `shipsim scene`. -->
 
     <!-- Sea water, ITU-R P.527-6 (double Debye with Meissner-Wentz salinity terms), 3 GHz, 20 degC, 35 psu:

@@ -77,13 +77,14 @@ from ...ship.meshops import (PANELS_PER_WAVELENGTH, REFINE_TRIGGER, clip_mesh, i
 from .solve import (CAPYTAINE_REQUIREMENT, DEFAULT_HEADINGS_DEG, DEFAULT_OMEGA, DRIFT_DAMPING, DRIFT_PERIOD,
                     BEMResult, capytaine_body, compute_raos, natural_frequency, raos_from_bem, solve_bem,
                     viscous_roll_damping)
-from .table import (BEM_MODEL_VERSION, DEFAULT_SPEEDS, DEFAULT_TABLE, KEEPING_CLIP, bem_table, build_default_table,
+from .table import (BEM_MODEL_VERSION, BOX_TABLE, DEFAULT_SPEEDS, DEFAULT_TABLE, KEEPING_CLIP, bem_table, box_table,
+                    build_default_table,
                     cache_dir, cached_bem_table, default_table, main_rao, read_provenance, source_checkout,
                     table_destination, table_roll_period, write_bem_table, write_rao_table)
 
 __all__ = [
     "BEMResult", "BEM_MODEL_VERSION", "CAPYTAINE_REQUIREMENT", "DEFAULT_HEADINGS_DEG", "DEFAULT_OMEGA", "DEFAULT_RADII",
-    "DEFAULT_SPEEDS", "DEFAULT_TABLE", "DRIFT_DAMPING", "DRIFT_PERIOD", "Hydrostatics", "KEEPING_CLIP",
+    "BOX_TABLE", "DEFAULT_SPEEDS", "DEFAULT_TABLE", "box_table", "DRIFT_DAMPING", "DRIFT_PERIOD", "Hydrostatics", "KEEPING_CLIP",
     "PANELS_PER_WAVELENGTH", "REFINE_TRIGGER", "bem_table", "build_default_table", "cache_dir", "cached_bem_table",
     "capytaine_body", "clip_mesh", "compute_raos", "default_table", "hydrostatics", "is_port_starboard_symmetric",
     "main_rao", "mesh_sha256", "natural_frequency", "panel_size_rule", "parametric_hull", "raos_from_bem",
