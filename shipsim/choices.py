@@ -48,6 +48,16 @@ BowForm = Literal["raked", "square"]
 SternForm = Literal["transom", "raked"]
 #: sources of the RAOs: BEM from the hull mesh (shipped table for the default ship), closed form, a CSV table
 RaoSource = Literal["bem", "closed_form", "table"]
+#: ISAR slow-time tapers (shipsim.isar.formation)
+IsarWindow = Literal["rect", "hann", "hamming", "blackman", "blackmanharris", "taylor"]
+#: ISAR image formation: range-Doppler (FFT over the window) or range-instantaneous-Doppler (STFT, SPWVD)
+IsarFormation = Literal["range_doppler", "stft", "spwvd"]
+#: ISAR range alignment: from the data (envelope correlation, minimum entropy), the truth, or none
+IsarAlignment = Literal["correlation", "entropy", "ideal", "none"]
+#: ISAR phase autofocus: from the data (dominant scatterer, phase gradient, minimum entropy), the truth, or none
+IsarAutofocus = Literal["dominant", "pga", "min_entropy", "ideal", "none"]
+#: ISAR imaging-time selection (shipsim.isar.selection)
+IsarSelection = Literal["max_contrast", "motion", "fixed", "sequence"]
 #: products a sweep keeps per member (shipsim.sweep)
 SweepProduct = Literal["metrics", "spectrogram", "echo"]
 #: sweep executors
@@ -70,5 +80,10 @@ RANGE_GATES = get_args(RangeGate)
 PO_MATERIALS = get_args(PoMaterial)
 SHIP_MODELS = get_args(ShipModel)
 RAO_SOURCES = get_args(RaoSource)
+ISAR_WINDOWS = get_args(IsarWindow)
+ISAR_FORMATIONS = get_args(IsarFormation)
+ISAR_ALIGNMENTS = get_args(IsarAlignment)
+ISAR_AUTOFOCUS = get_args(IsarAutofocus)
+ISAR_SELECTIONS = get_args(IsarSelection)
 SWEEP_PRODUCTS = get_args(SweepProduct)
 SWEEP_EXECUTORS = get_args(SweepExecutor)

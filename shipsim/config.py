@@ -37,6 +37,7 @@ from .errors import ConfigError, short_repr
 from .choices import (DOFS, RANGE_BIN_MODES, ClutterKind, Dof, EarthModel, LengthMode, PoMaterial, Polarization,
                       PulseWindow, RangeBinMode, RangeGate, RaoSource, RetraceMode, RoughnessKind, SeaPathMode,
                       ShipModel, HullForm, Loading, BowForm, SternForm, SectionForm, SpectrumKind, SpreadingKind, StftWindow)
+from .choices import IsarAlignment, IsarAutofocus, IsarFormation, IsarSelection, IsarWindow
 
 #: the largest seed (HDF5 and numpy both take it as a signed 64-bit attribute)
 MAX_SEED = 2**63 - 1
@@ -543,6 +544,46 @@ class Outputs(_Section):
     range_doppler: Flag = Field(True, description="compute the range-Doppler map")
 
 
+class Isar(_Section):
+    """ISAR images of the ship (docs/isar.md): off unless enabled; the bandwidth is the radar's
+    (radar.bandwidth_hz: c / (2 B) range resolution)."""
+
+    enabled: Flag = Field(False, description="compute ISAR images of every case (off: no ISAR work)")
+    selection: Annotated[IsarSelection, TEXT] = Field(
+        "max_contrast", description="imaging window: max_contrast (the window of highest image contrast, position "
+                                    "and length between min_window_s and max_window_s), motion (the window_s where "
+                                    "the effective rotation is largest and steady), fixed (start_s, window_s), "
+                                    "sequence (windows of window_s every hop_s over the record)")
+    window_s: Number = Field(1.0, gt=0, description="imaging window length (motion, fixed, sequence)")
+    min_window_s: Number = Field(0.5, gt=0, description="shortest window of the max_contrast search")
+    max_window_s: Number = Field(2.0, gt=0, description="longest window of the max_contrast search")
+    start_s: NumberOrNull = Field(None, ge=0, description="start of the fixed window (default: centred in the "
+                                                          "record)")
+    hop_s: NumberOrNull = Field(None, gt=0, description="hop between the sequence's windows (default window_s)")
+    max_variation: Number = Field(0.25, gt=0, description="motion rule: largest std / mean of the effective "
+                                                          "rotation rate over the window")
+    range_alignment: Annotated[IsarAlignment, TEXT] = Field(
+        "correlation", description="range alignment after the mean-track gate: correlation (envelope "
+                                   "correlation), entropy (minimum entropy of the mean profile), ideal (the "
+                                   "truth), none")
+    autofocus: Annotated[IsarAutofocus, TEXT] = Field(
+        "pga", description="phase autofocus: dominant (dominant scatterer), pga (phase gradient), min_entropy, "
+                           "ideal (the truth), none")
+    formation: Annotated[IsarFormation, TEXT] = Field(
+        "range_doppler", description="range_doppler (FFT over the window), stft or spwvd (range-instantaneous-"
+                                     "Doppler at the window centre over rid_window_s)")
+    window: Annotated[IsarWindow, TEXT] = Field("hann", description="slow-time taper of the image")
+    rid_window_s: Number = Field(0.25, gt=0, description="stft / spwvd: time-frequency window length")
+    doppler_bins: Annotated[IntegerOrNull, In(4, 1 << 16)] = Field(None, description="Doppler bins of an image "
+                                                                                     "(default 2x the window's "
+                                                                                     "pulses, at most 4096)")
+    range_cells: Annotated[IntegerOrNull, In(8, 1 << 14)] = Field(None, description="range cells of an image "
+                                                                                    "about the mean track "
+                                                                                    "(default: the ship's extent "
+                                                                                    "plus 10 m each side)")
+    max_windows: Annotated[Integer, In(1, 1000)] = Field(50, description="most images of a sequence")
+
+
 class Sionna(_Section):
     """Options of the Sionna RT backend."""
 
@@ -625,7 +666,7 @@ def _result_name(v):
 
 
 SECTIONS = {"sea": Sea, "ship": Ship, "motion": Motion, "geometry": Geometry, "radar": Radar,
-            "processing": Processing, "outputs": Outputs, "sionna": Sionna, "po": Po}
+            "processing": Processing, "outputs": Outputs, "sionna": Sionna, "po": Po, "isar": Isar}
 
 
 class Scenario(_Section):
@@ -654,6 +695,7 @@ class Scenario(_Section):
     outputs: Annotated[Outputs, Section] = Field(default_factory=Outputs, description=Outputs.__doc__)
     sionna: Annotated[Sionna, Section] = Field(default_factory=Sionna, description=Sionna.__doc__)
     po: Annotated[Po, Section] = Field(default_factory=Po, description=Po.__doc__)
+    isar: Annotated[Isar, Section] = Field(default_factory=Isar, description=Isar.__doc__)
     cases: Annotated[Optional[list[Case]], BeforeValidator(_cases)] = Field(
         None, description="cases of the run (default: one case 'all' with motion.dofs)")
 

@@ -54,9 +54,15 @@ VARIABLES = {
 }
 
 
+from .isar.product import VARIABLES as _ISAR_VARIABLES  # the ISAR product's variables (numpy only)
+
+VARIABLES.update(_ISAR_VARIABLES)
+
+
 #: variables stored as float32 (their precision is far below float32's 6e-8 relative error); everything else, and
 #: every coordinate (slow time to microseconds over an hour, range to millimetres at 100 km) stays float64
-FLOAT32 = ("echo_re", "echo_im", "raw_re", "raw_im", "doppler_analytic", "spectrogram", "range_doppler")
+FLOAT32 = ("echo_re", "echo_im", "raw_re", "raw_im", "doppler_analytic", "spectrogram", "range_doppler",
+           "isar_image")
 
 
 #: the variables a run streams block by block (the rest are written when the run ends)
@@ -98,6 +104,10 @@ def _coords(result):
             "scatterer": np.arange(len(result.scatterers))}
     if cases[0].rd is not None:
         dims["rd_doppler"] = cases[0].rd[0]
+    if getattr(cases[0], "isar", None) is not None:  # the ISAR product's axes
+        from .isar.product import result_arrays
+
+        dims.update(result_arrays([c.isar for c in cases], result.radar.wavelength)[0])
     aux = {"scatterer_label": ("scatterer", np.asarray(list(result.scatterers.labels), dtype=object)),
            "case_dofs": ("case", np.asarray([",".join(c.dofs) for c in cases], dtype=object)),
            "range_gate_offset": ("slow_time", result.info.get("range_gate_offset", np.zeros(result.t.size)))}
@@ -119,6 +129,10 @@ def _products(result):
     }
     if cases[0].rd is not None:
         data["range_doppler"] = np.stack([c.rd[1] for c in cases])
+    if getattr(cases[0], "isar", None) is not None:  # ISAR images and their truth
+        from .isar.product import result_arrays
+
+        data.update(result_arrays([c.isar for c in cases], result.radar.wavelength)[1])
     return data
 
 
@@ -450,8 +464,16 @@ class _Values:
 class _Variable:
     def __init__(self, v):
         self._v = v
-        self.attrs = dict(v.attrs)
-        self.dims = tuple(v.dimensions)
+
+    @property
+    def attrs(self):
+        """The variable's attributes (read when asked: h5netcdf takes ~1 ms per variable, and the figures index
+        28 variables without needing them)."""
+        return dict(self._v.attrs)
+
+    @property
+    def dims(self):
+        return tuple(self._v.dimensions)
 
     def __getitem__(self, key):
         return _Values(self._v[key])

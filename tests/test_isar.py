@@ -329,3 +329,142 @@ def test_one_gigahertz_compressed_pulse_resolves_fifteen_centimetres():
     above = x[mag >= 0.5]
     width_m = (above.max() - above.min()) * C0 / (2 * p.fs)
     assert width_m == pytest.approx(window_broadening("hann") * C0 / (2 * 1e9), rel=0.02)
+
+
+# -- the product, the result file and the command line ---------------------------------------------------------------
+SCENARIO = {"name": "isar_small", "seed": 3, "duration_s": 4.0, "backend": "free_space",
+            "sea": {"sea_state": 4, "spectrum": "ittc", "heading_deg": 45}, "ship": {"speed_kn": 5,
+                                                                                   "scatterers": "lcu1610"},
+            "geometry": {"range_m": 5000, "course_deg": 60},
+            "radar": {"bandwidth_hz": 3.0e8, "sampling_rate_hz": 3.6e8, "carrier_hz": 9.4e9, "noise": False,
+                      "prf_hz": 250.0},
+            "motion": {"num_frequencies": 60}, "outputs": {"figures": False},
+            "cases": [{"name": "all", "dofs": ["surge", "sway", "heave", "roll", "pitch", "yaw"]}]}
+
+
+def _cfg(**isar):
+    from shipsim import config
+
+    d = dict(SCENARIO)
+    d["isar"] = {"enabled": True, **isar}
+    return config.validate(d)
+
+
+def test_a_run_that_does_not_ask_for_isar_does_no_isar_work(monkeypatch):
+    from shipsim import config
+    from shipsim.isar import product
+    from shipsim.pipeline import build
+    from shipsim.pipeline.run import run
+
+    def boom(*a, **k):
+        raise AssertionError("ISAR work in a run without isar")
+
+    monkeypatch.setattr(product, "isar_case", boom)
+    cfg = config.validate({**SCENARIO, "duration_s": 0.5})
+    p = build.plan(cfg)
+    assert p.isar is None
+    res = run(cfg, plan=p)
+    assert res.cases[0].isar is None
+    assert not [k for k in res.to_dataset().variables if k.startswith("isar")]
+
+
+def test_ideal_isar_of_a_run_puts_the_scatterers_where_the_truth_says(tmp_path):
+    """End to end (motion, free-space paths, compressed echoes, the track gate): with the truth's compensation
+    the brightest scatterers of every window of a sequence lie within a resolution cell of a predicted one."""
+    from shipsim.io import write_result, read_result
+    from shipsim.pipeline.run import run
+
+    res = run(_cfg(selection="sequence", window_s=1.0, range_alignment="ideal", autofocus="ideal"))
+    o = res.cases[0].isar
+    assert o["image"].shape[0] == 4
+    rng, dop = o["range"], o["doppler"]
+    checked = 0
+    for w in range(4):
+        if o["view"][w] == truth.VIEW_TYPES.index("none"):
+            continue
+        img = o["image"][w]
+        scale = LAM_RUN / (2 * o["omega_eff_truth"][w])
+        cell_x = window_broadening("hann") * o["cross_range_resolution"][w] + 2 * (dop[1] - dop[0]) * scale
+        cell_r = window_broadening("hann") * C0 / (2 * 3.0e8) + (rng[1] - rng[0])
+        for k in np.argsort(img.ravel())[::-1][:3]:
+            f, r = np.unravel_index(k, img.shape)
+            d = np.hypot((o["scatterer_range"][w] - rng[r]) / cell_r,
+                         (o["scatterer_cross_range"][w] - dop[f] * scale) / cell_x)
+            assert np.nanmin(d) < 1.0, (w, np.nanmin(d))
+            checked += 1
+    assert checked >= 6
+    path = write_result(res, tmp_path / "r.nc")
+    ds = read_result(path)
+    assert ds["isar_image"].dims == ("case", "isar_window", "isar_doppler", "isar_range")
+    assert ds["isar_range"].attrs["units"] == "m" and ds["isar_doppler"].attrs["units"] == "Hz"
+    np.testing.assert_allclose(ds["isar_cross_range_scale"].values[0], LAM_RUN / (2 * o["omega_eff_truth"]))
+    np.testing.assert_allclose(ds["isar_image"].values[0], o["image"], rtol=1e-6)
+
+
+LAM_RUN = C0 / 9.4e9
+
+
+def test_data_driven_compensation_focuses_like_the_ideal():
+    from shipsim.pipeline.run import run
+
+    kw = dict(selection="fixed", window_s=1.0, start_s=1.5)
+    ideal_c = run(_cfg(range_alignment="ideal", autofocus="ideal", **kw)).cases[0].isar["contrast"][0]
+    for al, af in (("correlation", "pga"), ("correlation", "dominant"), ("entropy", "min_entropy")):
+        o = run(_cfg(range_alignment=al, autofocus=af, **kw)).cases[0].isar
+        assert o["contrast"][0] > 0.6 * ideal_c, (al, af, o["contrast"][0], ideal_c)
+        assert o["contrast"][0] >= o["contrast_unfocused"][0] * 0.999  # autofocus never defocuses here
+
+
+def test_isar_config_errors_name_the_key():
+    from shipsim.errors import ConfigError
+    from shipsim.pipeline import build
+
+    with pytest.raises(ConfigError, match=r"^isar.max_window_s: 9 s is 2250 pulses"):
+        build.plan(_cfg(max_window_s=9.0))
+    with pytest.raises(ConfigError, match=r"^isar: start_s"):
+        build.plan(_cfg(selection="fixed", start_s=3.5, window_s=1.0))
+    with pytest.raises(ConfigError, match=r"^isar.min_window_s: must be <= isar.max_window_s"):
+        build.plan(_cfg(min_window_s=1.5, max_window_s=1.0))
+    from shipsim import config
+
+    with pytest.raises(ConfigError, match=r"isar.autofocus: must be one of"):
+        config.validate({**SCENARIO, "isar": {"autofocus": "magic"}})
+
+
+def test_shipsim_isar_from_a_scenario_and_from_its_result_file(tmp_path, capsys):
+    import yaml
+
+    from shipsim import cli
+
+    sc = tmp_path / "s.yaml"
+    sc.write_text(yaml.safe_dump({**SCENARIO, "duration_s": 3.0}))
+    out = tmp_path / "out"
+    assert cli.main(["isar", str(sc), "--out", str(out), "--selection", "motion", "--window-s", "1.0"]) == 0
+    assert (out / "isar_small.nc").is_file()
+    assert (out / "isar_small_isar_all.png").is_file() and (out / "isar_small_isar_selection_all.png").is_file()
+    out2 = tmp_path / "out2"
+    assert cli.main(["isar", str(out / "isar_small.nc"), "--out", str(out2), "--selection", "sequence",
+                     "--autofocus", "ideal", "--range-alignment", "ideal"]) == 0
+    from shipsim.io import read_result
+
+    ds = read_result(out2 / "isar_small_isar.nc")
+    assert ds.sizes["isar_window"] == 3
+    assert (out2 / "isar_small_isar_sequence_all.png").is_file()
+    # the same images as a run with the same isar section
+    from shipsim.pipeline.run import run
+
+    d = {**SCENARIO, "duration_s": 3.0}
+    from shipsim import config
+
+    res = run(config.validate({**d, "isar": {"enabled": True, "selection": "sequence", "autofocus": "ideal",
+                                             "range_alignment": "ideal"}}))
+    # the file's echoes are float32: the images agree to float32 rounding of the echoes
+    np.testing.assert_allclose(ds["isar_image"].values[0], res.cases[0].isar["image"], rtol=1e-3,
+                               atol=1e-4 * float(res.cases[0].isar["image"].max()))
+    # errors: one line, exit 2
+    capsys.readouterr()
+    assert cli.main(["isar", str(tmp_path / "missing.nc"), "--out", str(out2)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "result file not found" in err
+    assert cli.main(["isar", str(out2 / "isar_small_isar.nc"), "--out", str(tmp_path / "o3")]) == 2
+    assert "no compressed echoes" in capsys.readouterr().err

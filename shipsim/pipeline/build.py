@@ -19,8 +19,8 @@ import numpy as np
 from ..backends.base import BackendContext, SeaSurface
 from ..constants import C0, KNOT
 from ..errors import ConfigError
-from .plan import (BLOCK_PULSES, STREAMS, BackendSpec, CaseSpec, Estimates, MotionSpec, Plan, Products, RangeWindow,
-                   ReferenceTrack, StftGeometry, Switches, stft_parameters, streams)
+from .plan import (BLOCK_PULSES, STREAMS, BackendSpec, CaseSpec, Estimates, IsarSpec, MotionSpec, Plan, Products,
+                   RangeWindow, ReferenceTrack, StftGeometry, Switches, stft_parameters, streams)
 
 #: limits of one run (docs/errors.md): bytes held in memory, motion component-samples, spectrogram cells
 LIMITS = {
@@ -257,7 +257,8 @@ def build_clutter(cfg, radar, window, track, scat, spectrum):
                            chi=math.radians(sea.heading_deg), shape=sea.clutter_shape,
                            texture_time_s=float(sea.clutter_texture_time_s),
                            texture_length_m=float(sea.clutter_texture_length_m),
-                           velocity_spread_m_s=float(sea.clutter_velocity_spread_m_s))
+                           velocity_spread_m_s=float(sea.clutter_velocity_spread_m_s),
+                           raw_iq=bool(cfg.outputs.raw_iq))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         cells = _as_config_error("sea.clutter", build_cells, inputs, radar, window, track, scat, hs, ss)
@@ -469,6 +470,10 @@ def plan(cfg, to_file=False):
     chi = math.radians(cfg.sea.heading_deg)
     ndir = direction_bins(chi, cfg.sea.spreading, cfg.sea.spreading_s, cfg.sea.num_directions)[0].size
     est = estimate(cfg, npulses, window.num_bins, len(scat), len(cases), radar.pulse.num_samples, ndir, to_file)
+    isar = isar_spec(cfg, npulses, radar, scat)
+    if isar is not None and to_file and pr.range_bins != "incoherent":  # the ISAR product keeps every echo
+        est["isar_echo_bytes"] = npulses * len(cases) * window.num_bins * 16
+        est["memory_bytes"] += est["isar_echo_bytes"]
     check_limits(est, npulses, window.num_bins, len(scat), len(cases))
     sea = build_sea_surface(cfg.sea, radar.carrier, cfg.radar.polarization, getattr(spectrum, "hs", 0.0))
     clutter, clutter_notes = build_clutter(cfg, radar, window, track, scat, spectrum)
@@ -494,7 +499,54 @@ def plan(cfg, to_file=False):
                                   figures=bool(out.figures), cpi_pulses=int(pr.cpi_pulses), range_bins=rb),
                 switches=Switches(motion_compensation=bool(pr.motion_compensation), noise=bool(cfg.radar.noise)),
                 backend=backend, estimates=Estimates(values=est, limits=dict(LIMITS)), notices=tuple(notices),
-                clutter=clutter)
+                clutter=clutter, isar=isar)
+
+
+def with_isar(cfg, overrides):
+    """The scenario ``cfg`` with ISAR on and the ``isar`` keys of ``overrides`` (a mapping) changed, re-validated
+    (``shipsim isar``)."""
+    return cfg.override({"isar": {"enabled": True, **dict(overrides)}})
+
+
+def isar_spec(cfg, npulses, radar, scat):
+    """The :class:`~shipsim.pipeline.plan.IsarSpec` of the ``isar`` section (None unless ``isar.enabled``):
+    seconds to pulses at the PRF, each window checked against the record of ``npulses`` (a one-line error naming
+    the key); ``range_cells`` default: the ship's extent (``scat``) plus 10 m each side, in bins of the radar."""
+    from ..isar.selection import fixed_window
+
+    c = cfg.isar
+    if not c.enabled:
+        return None
+    prf = radar.prf
+
+    def pulses(key, seconds, lo=4):
+        n = int(round(seconds * prf))
+        if n < lo or n > npulses:
+            raise ConfigError(f"isar.{key}: {seconds:g} s is {n} pulses at radar.prf_hz = {prf:g}; it must be "
+                              f"between {lo} pulses and the record's {npulses} (duration_s)")
+        return n
+
+    win = pulses("window_s", c.window_s) if c.selection != "max_contrast" else 0
+    lo = hi = 0
+    if c.selection == "max_contrast":
+        if c.min_window_s > c.max_window_s:
+            raise ConfigError(f"isar.min_window_s: must be <= isar.max_window_s ({c.max_window_s:g}), got "
+                              f"{c.min_window_s:g}")
+        lo, hi = pulses("min_window_s", c.min_window_s), pulses("max_window_s", c.max_window_s)
+    start = 0
+    if c.selection == "fixed":
+        s0 = c.start_s if c.start_s is not None else (npulses - win) / 2 / prf
+        start = _as_config_error("isar", fixed_window, s0, win / prf, prf, npulses)[0]
+    hop = int(round((c.hop_s if c.hop_s is not None else c.window_s) * prf))
+    if c.selection == "sequence" and hop < 1:
+        raise ConfigError(f"isar.hop_s: must be at least one pulse (1 / radar.prf_hz), got {c.hop_s:g}")
+    rid = pulses("rid_window_s", c.rid_window_s) if c.formation != "range_doppler" else 0
+    reach = float(np.max(np.linalg.norm(scat.positions, axis=1)))
+    cells = c.range_cells if c.range_cells is not None else int(math.ceil(2 * (reach + 10.0) / radar.bin_spacing))
+    return IsarSpec(selection=c.selection, window_pulses=win, min_pulses=lo, max_pulses=hi, start_pulse=start,
+                    hop_pulses=max(hop, 1), max_windows=int(c.max_windows), max_variation=float(c.max_variation),
+                    range_alignment=c.range_alignment, autofocus=c.autofocus, formation=c.formation,
+                    window=c.window, rid_pulses=rid, doppler_bins=c.doppler_bins, range_cells=int(cells))
 
 
 def build_motion(plan, rng=None):

@@ -176,6 +176,31 @@ class Switches:
 
 
 @dataclass(frozen=True, kw_only=True)
+class IsarSpec:
+    """The ISAR product (the scenario's ``isar:`` section, in pulses): ``selection`` ('max_contrast', 'motion',
+    'fixed', 'sequence'); ``window_pulses``, ``min_pulses``, ``max_pulses`` (the max_contrast search),
+    ``start_pulse`` (fixed), ``hop_pulses`` (sequence), ``max_windows``; ``max_variation`` [-] (motion rule);
+    ``range_alignment``, ``autofocus``, ``formation``, ``window`` (taper); ``rid_pulses`` (stft / spwvd window);
+    ``doppler_bins`` (None: 2x the window, at most 4096); ``range_cells`` of an image about the mean track."""
+
+    selection: str
+    window_pulses: int
+    min_pulses: int
+    max_pulses: int
+    start_pulse: int
+    hop_pulses: int
+    max_windows: int
+    max_variation: float
+    range_alignment: str
+    autofocus: str
+    formation: str
+    window: str
+    rid_pulses: int
+    doppler_bins: Optional[int]
+    range_cells: int
+
+
+@dataclass(frozen=True, kw_only=True)
 class BackendSpec:
     """The backend of the run: its registry ``name``, class ``cls`` (:class:`shipsim.backends.base.Backend`),
     and the ``context`` it is built from (its typed options in ``context.options``)."""
@@ -214,7 +239,8 @@ class Plan:
     or None). Time and geometry: ``t`` pulse times [s] [P], ``block_pulses``, ``window``
     (:class:`RangeWindow`), ``reference`` (:class:`ReferenceTrack`), ``stft`` (:class:`StftGeometry`).
     What to do: ``cases``, ``motion`` (:class:`MotionSpec`), ``products``, ``switches``, ``backend``
-    (:class:`BackendSpec`). And ``estimates`` and ``notices`` (one-line messages for the user)."""
+    (:class:`BackendSpec`), ``isar`` (:class:`IsarSpec` or None). And ``estimates`` and ``notices`` (one-line
+    messages for the user)."""
 
     name: str
     seed: int
@@ -240,6 +266,8 @@ class Plan:
     estimates: Estimates
     notices: tuple = ()
     clutter: Optional["ClutterCells"] = None
+    #: the ISAR product (:class:`IsarSpec`), None when the scenario does not ask for it
+    isar: Optional[IsarSpec] = None
 
     def __post_init__(self):
         object.__setattr__(self, "t", _frozen(self.t, float))

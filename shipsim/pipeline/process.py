@@ -1,4 +1,4 @@
-"""Process stage: a case's echoes -> products (spectrogram, range-Doppler map, metrics).
+"""Process stage: a case's echoes -> products (spectrogram, range-Doppler map, metrics, ISAR images).
 
 Each product is a function ``fn(plan, case)`` of the typed plan (:class:`shipsim.pipeline.plan.Plan`) and the
 case's accumulated data (:class:`shipsim.pipeline.run.CaseState`); :data:`PRODUCTS` lists them in the order they
@@ -51,8 +51,22 @@ def metrics_product(plan, case):
     return met
 
 
+def isar_product(plan, case):
+    """ISAR images of the case with their truth (:func:`shipsim.isar.product.isar_case`), or None when the
+    scenario does not ask for them (``isar.enabled`` false: no ISAR work)."""
+    if plan.isar is None:
+        return None
+    from ..isar.product import isar_case
+
+    return isar_case(plan.isar, case.echo, plan.t, plan.radar.prf, plan.radar.wavelength, plan.window.spacing,
+                     float(plan.window.ranges[0]), plan.window.offsets(plan.num_pulses, plan.block_pulses),
+                     plan.reference.two_way_length, plan.switches.motion_compensation, plan.track, case.series,
+                     plan.scatterers.positions, plan.radar.position)
+
+
 #: products in the order they are computed: name -> function(plan, case state) -> value
-PRODUCTS = {"spectrogram": spectrogram_product, "rd": range_doppler_product, "metrics": metrics_product}
+PRODUCTS = {"spectrogram": spectrogram_product, "rd": range_doppler_product, "metrics": metrics_product,
+            "isar": isar_product}
 
 
 def alias_message(plan, name, met):

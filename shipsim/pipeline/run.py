@@ -45,6 +45,8 @@ class CaseResult:
     metrics: dict
     #: motion rows evaluated (3 per enabled DOF: displacement, rate, acceleration)
     rows_synthesized: int = 0
+    #: ISAR images and their truth (:func:`shipsim.isar.product.isar_case`), or None
+    isar: dict | None = None
 
 
 @dataclass
@@ -157,7 +159,8 @@ def execute(plan, progress=None, keep_raw=None, sink=None, t_start=None):
     from ..radar.processing import DopplerStats, slow_time_signal
 
     keep = sink is None  # in memory, or streamed to the sink block by block
-    need_echo = keep or rb == "incoherent"  # the incoherent spectrogram needs every bin of every pulse
+    # the incoherent spectrogram and the ISAR images need every bin of every pulse
+    need_echo = keep or rb == "incoherent" or plan.isar is not None
     nraw = num_bins + plan.radar.pulse.num_samples - 1
     if sink is not None:
         sink.define(plan.case_names, P, num_bins, N, nraw if want_raw else None, plan.block_pulses)
@@ -203,7 +206,7 @@ def execute(plan, progress=None, keep_raw=None, sink=None, t_start=None):
         s = st.series
         cases.append(CaseResult(case.name, list(case.dofs), s.displacement, s.velocity, st.echo, st.doppler,
                                 st.products["spectrogram"], st.products["rd"], st.raw, met,
-                                getattr(s, "rows_synthesized", 0)))
+                                getattr(s, "rows_synthesized", 0), st.products.get("isar")))
     if backend.stats:
         info["traced"] = int(backend.stats.get("solves", 0))
         info["backend_stats"] = dict(backend.stats)
