@@ -72,13 +72,16 @@ def _title(ax, text):
     ax.set_title(text, fontsize=9, y=1.0)
 
 
-def _colorbar(fig, im, ax, label, vmin):
-    """A colorbar in a slot cut from the right of ``ax`` (the layout is fixed: no gridspec re-layout), ticks every
-    10 or 20 dB from ``vmin`` [dB] to 0."""
-    box = ax.get_position()
-    w = box.width
-    ax.set_position([box.x0, box.y0, w * 0.86, box.height])
-    cax = fig.add_axes([box.x0 + w * 0.885, box.y0, w * 0.03, box.height])
+def _colorbar(fig, im, axes, label, vmin):
+    """One colorbar for the image ``im`` and every axes in ``axes`` (a list: images on the same dB scale), in a
+    slot cut from the right of each (the layout is fixed: no gridspec re-layout): right of the last axes, as tall
+    as all of them together; ticks every 10 or 20 dB from ``vmin`` [dB] to 0."""
+    boxes = [a.get_position() for a in axes]
+    for a, box in zip(axes, boxes):
+        a.set_position([box.x0, box.y0, box.width * 0.86, box.height])
+    last = boxes[-1]
+    y0, y1 = min(b.y0 for b in boxes), max(b.y1 for b in boxes)
+    cax = fig.add_axes([last.x0 + last.width * 0.885, y0, last.width * 0.03, y1 - y0])
     step = 10.0 if vmin >= -40 else 20.0
     return fig.colorbar(im, cax=cax, label=label, ticks=np.arange(vmin, 0.0 + step / 2, step))
 
@@ -181,7 +184,7 @@ def spectrogram_figure(ds, path, overwrite=False):
         # the white lines are named once, in the first spectrogram's legend
         im = _spec_panel(a, ds, k, f"({lab}) micro-Doppler, case '{names[k]}' (DOFs {dofs[k].replace(',', ', ')});"
                                    f" analytic extent {ext[k]:.1f} Hz", legend=k == 0, xlabel=k == n - 1)
-        _colorbar(fig, im, a, "dB re. the case's peak", -40.0)
+    _colorbar(fig, im, list(axes[1:]), "dB re. each case's peak", -40.0)  # one scale for every case
     box = axes[1].get_position()
     axes[0].set_position([box.x0, axes[0].get_position().y0, box.width, axes[0].get_position().height])
     return save_figure(fig, path, overwrite)
@@ -192,7 +195,7 @@ def radar_figure(ds, path, overwrite=False):
     name = str(ds["case"].values[0])
     fig = new_figure((10, 3.6))
     axes = fig.subplots(1, 2)
-    fig.subplots_adjust(left=0.07, right=0.95, bottom=0.15, top=0.9, wspace=0.3)
+    fig.subplots_adjust(left=0.07, right=0.975, bottom=0.15, top=0.9, wspace=0.22)
     step = _every(ds)
     e = ds["echo_re"][0, ::step].values.astype(float) ** 2 + ds["echo_im"][0, ::step].values.astype(float) ** 2
     p = 10 * np.log10(e + 1e-300)
@@ -203,7 +206,6 @@ def radar_figure(ds, path, overwrite=False):
     axes[0].set_ylabel("time [s]")
     _title(axes[0], f"range-time intensity, case '{name}'")
     _light(axes[0])
-    _colorbar(fig, im, axes[0], "dB re. peak", -60.0)
     if "range_doppler" in ds:
         pw = ds["range_doppler"].values[0].astype(float)
         q = 10 * np.log10(pw + 1e-300)
@@ -212,9 +214,10 @@ def radar_figure(ds, path, overwrite=False):
         axes[1].set_ylabel("Doppler [Hz]")
         _title(axes[1], f"range-Doppler, first {pw.shape[0]} pulses")
         _light(axes[1])
-        _colorbar(fig, im, axes[1], "dB re. peak", -60.0)
+        _colorbar(fig, im, list(axes), "dB re. each map's peak", -60.0)  # one scale for both maps
     else:
         axes[1].set_axis_off()
+        _colorbar(fig, im, [axes[0]], "dB re. peak", -60.0)
     return save_figure(fig, path, overwrite)
 
 
@@ -314,5 +317,5 @@ def clutter_figure(rows, path, overwrite=False):
     for i, (label, off, on) in enumerate(rows):
         for j, (ds, what) in enumerate(((off, "clutter off"), (on, "clutter on"))):
             im = _spec_panel(axes[i, j], ds, 0, f"({chr(ord('a') + 2 * i + j)}) {label}, {what}")
-            _colorbar(fig, im, axes[i, j], "dB re. peak", -40.0)
+            _colorbar(fig, im, [axes[i, j]], "dB re. peak", -40.0)
     return save_figure(fig, path, overwrite)
