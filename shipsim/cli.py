@@ -466,7 +466,7 @@ def build_parser():
     bk.set_defaults(func=cmd_backends)
     b = sub.add_parser("bench", help="benchmarks (see docs/benchmarks.md)")
     b.add_argument("which", nargs="?", default="all", choices=["all", "motion", "radar", "accuracy", "rt",
-                                                               "startup", "po", "sweep", "clutter"])
+                                                               "startup", "po", "sweep", "clutter", "isar"])
     b.add_argument("--out", default=None, help="write the markdown table (and plot) here")
     b.add_argument("--quick", action="store_true", help="smaller sizes (for a smoke test)")
     b.add_argument("--overwrite", action="store_true", help="replace an existing --out file")

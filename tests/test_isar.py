@@ -468,3 +468,11 @@ def test_shipsim_isar_from_a_scenario_and_from_its_result_file(tmp_path, capsys)
     assert err.count("\n") == 1 and "result file not found" in err
     assert cli.main(["isar", str(out2 / "isar_small_isar.nc"), "--out", str(tmp_path / "o3")]) == 2
     assert "no compressed echoes" in capsys.readouterr().err
+
+
+def test_bench_isar_times_every_stage():
+    from shipsim.studies.bench import bench_isar
+
+    rows = bench_isar(quick=True)
+    assert len(rows) == 12 and all(r[2] > 0 and math.isfinite(r[2]) for r in rows)
+    assert rows[-1][0].startswith("isar image")

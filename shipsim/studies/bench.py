@@ -9,6 +9,7 @@
 * accuracy -- run time against error of the ray-traced and analytic methods (docs/benchmarks.md).
 * po       -- the physical-optics backend on the mesh ship (ms/pulse, facets, rays), the paper case end to end
               against free space, and the re-cast error against casting every pulse.
+* isar     -- time per ISAR image (512 pulses x 256 range cells), each stage timed (bench_isar).
 * startup  -- whole-process wall time of ``shipsim run paper_sea_state_4`` (NetCDF only, and NetCDF + figures)
               next to a bare ``python -c "import numpy"``, each a fresh process, interleaved, 10 rounds (2 with
               --quick) after a warm-up of each: best, median, worst, the ratio to numpy against the 25x goal,
@@ -351,6 +352,61 @@ def bench_sweep(quick=False):
              f"{size / n / 1024:.0f} KiB per member ({size / 2**20:.1f} MiB in all)")]
 
 
+def bench_isar(quick=False):
+    """ISAR: time per image of a 512-pulse window with 256 range cells (``quick``: 128 x 64), each stage timed:
+    echoes of 60 points turned at 0.03 rad/s with an injected range walk (3 bins) and phase error (1.7 rad rms)."""
+    from shipsim.constants import C0
+    from shipsim.isar import compensation as comp
+    from shipsim.isar import formation, metrics, scaling, truth
+    from shipsim.radar.echo import synthesize_compressed
+    from shipsim.radar.waveform import LFMPulse
+
+    n, nb = (128, 64) if quick else (512, 256)
+    prf, lam, fs = 500.0, C0 / 9.4e9, 360e6
+    sp = C0 / (2 * fs)
+    rng = np.random.default_rng(0)
+    body = np.column_stack([rng.uniform(-0.4, 0.4, 60) * nb * sp, rng.uniform(-4, 4, 60), rng.uniform(0, 8, 60)])
+    t = np.arange(n) / prf
+    u = np.linspace(-1, 1, n)
+    ang = 0.03 * (t - t[n // 2])
+    c, s_ = np.cos(ang), np.sin(ang)
+    R = np.zeros((n, 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s_, s_, c, 1.0
+    ref = np.tile([5000.0, 0.0, 0.0], (n, 1))
+    pos = ref[:, None, :] + np.einsum("pij,nj->pni", R, body)
+    radar = np.array([0.0, 0.0, 20.0])
+    walk = 3 * u ** 2 * sp
+    L = 2 * np.linalg.norm(pos - radar, axis=2) + 2 * walk[:, None]
+    amp = np.exp(1j * (4 * u ** 2 + 2 * u ** 3 + np.sin(2 * math.pi * 1.3 * u)))[:, None] * np.ones((1, 60))
+    tau0 = 2 * (5000.0 - nb * sp / 2) / C0
+    echo = synthesize_compressed(L, amp, lam, fs, tau0, LFMPulse(300e6, 1e-6, fs, "hann"), nb)
+    size = f"{n} pulses x {nb} cells"
+    rows, times = [], {}
+    stages = [("range alignment: correlation", lambda: comp.align_correlation(echo)),
+              ("range alignment: minimum entropy", lambda: comp.align_entropy(echo)),
+              ("autofocus: dominant scatterer", lambda: comp.dominant_scatterer(echo)),
+              ("autofocus: PGA", lambda: comp.phase_gradient_autofocus(echo)),
+              ("autofocus: minimum entropy (free, 100 it.)", lambda: comp.min_entropy_autofocus(echo, maxiter=100)),
+              ("formation: range-Doppler (nfft 2N)", lambda: formation.range_doppler_image(echo, prf, "hann", 2 * n)),
+              ("formation: STFT RID (N/4, hop N/16)", lambda: formation.range_instantaneous_doppler(
+                  echo, prf, n // 4, n // 16)),
+              ("formation: SPWVD at 1 instant", lambda: formation.spwvd_image(echo, prf, [n // 2])),
+              ("truth of the window", lambda: truth.window_truth(t, np.tile([0, 0, 0.03], (n, 1)), ref, R, pos,
+                                                                 radar, lam)),
+              ("cross-range scaling (chirp rates)", lambda: scaling.omega_from_chirp_rates(echo, prf,
+                                                                                          np.arange(nb) * sp, lam)),
+              ("metrics: contrast + entropy", lambda: metrics.all_metrics(
+                  formation.range_doppler_image(echo, prf)[1]))]
+    for name, fn in stages:
+        times[name] = _best(fn, 1 if "minimum entropy (free" in name else 3)
+        rows.append((f"isar {name}", size, times[name], ""))
+    per_image = (times["range alignment: correlation"] + times["autofocus: PGA"]
+                 + times["formation: range-Doppler (nfft 2N)"] + times["metrics: contrast + entropy"])
+    rows.append(("isar image (correlation + PGA + range-Doppler + metrics)", size, per_image,
+                 f"{1 / per_image:.1f} images/s"))
+    return rows
+
+
 def main(args):
     which = args.which
     if args.out:
@@ -369,6 +425,8 @@ def main(args):
         rows += bench_po(args.quick)
     if which in ("all", "startup"):
         rows += bench_startup(args.quick)
+    if which in ("all", "isar"):
+        rows += bench_isar(args.quick)
     if which == "sweep":  # not in "all": it runs the whole example sweep twice (minutes)
         rows += bench_sweep(args.quick)
     if which in ("all", "accuracy"):
