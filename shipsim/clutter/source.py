@@ -31,8 +31,9 @@ from .spectrum import WaveField, bragg_frequency, bragg_weights
 @dataclass
 class ClutterCells:
     """Patches of the run, absolute index a = a0 .. a0 + n - 1 (bin k of block b is a = shift[b] + k):
-    ``ranges`` [m], ``psi`` grazing [rad], ``sigma0`` [-], ``area`` sea area per bin [m^2], ``power`` mean
-    received power per patch [W], ``nu`` K shape [-]. ``summary``: scalars of the ship's cell (sigma0_db,
+    ``ranges`` [m], ``psi`` grazing [rad] (0 where no sea is at the bin's range), ``sigma0`` [-], ``area`` sea
+    area per bin [m^2], ``power`` mean received power per patch [W] (0 without sea), ``nu`` K shape [-] of the
+    compressed range cell's intensity (what the user sees). ``summary``: scalars of the ship's cell (sigma0_db,
     grazing_deg, cell_area_m2 (noise-equivalent compressed cell), clutter_rcs_m2, nu, scr_reference_db,
     scr_ship_db, cnr_db, bragg_hz)."""
 
@@ -152,7 +153,9 @@ def build_cells(inputs, radar, window, track, scatterers, hs, sea_state):
 class ClutterSource:
     """Block-by-block compound-K clutter of a run (module docstring). ``cells``: :class:`ClutterCells`;
     ``model``: the run's MotionModel (its waves); ``rng``: the run's ``clutter`` generator; ``radar``;
-    ``prf`` [Hz]."""
+    ``raw_iq``: the raw route (textured patches through the pulse) instead of the compressed one. Attributes the
+    tests read: ``f_bragg_cells`` [Hz] [n] each patch's Bragg frequency, ``f_bragg`` [Hz] the ship's cell's,
+    ``nu_patch`` [-] the ship's cell's patch texture shape (= its nu on the compressed route)."""
 
     def __init__(self, cells, model, rng, radar, raw_iq=False):
         o = cells.options
