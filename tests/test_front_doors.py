@@ -212,3 +212,109 @@ def test_a_damaged_member_is_rerun_on_resume_and_refused_by_the_report(sweep_mod
     a, b = store.open_dataset(ref), store.open_dataset(bad)
     np.testing.assert_array_equal(a["metrics"].values, b["metrics"].values)
     assert store.verify(bad)[1] == []
+
+
+# -- 3. user scenes -----------------------------------------------------------------------------------------
+@pytest.fixture
+def user_scene(tmp_path):
+    """A user's scene folder (the packaged landing craft written by write_scene) and a scenario using it."""
+    from shipsim.rt.scenefile import write_scene
+
+    folder = tmp_path / "myscene"
+    xml = write_scene(folder, xml_name="scene.xml")
+    return folder, xml
+
+
+def _scenario(tmp_path, xml, reflect=True, name="sc"):
+    p = tmp_path / f"{name}.yaml"
+    p.write_text(f"duration_s: 0.2\nbackend: sionna\nscene: {xml}\nsea: {{reflect: {str(reflect).lower()}}}\n")
+    return p
+
+
+def _validate_refuses(capsys, scenario, *needles):
+    assert main(["validate", str(scenario)]) == 2
+    err = _one_line_error(capsys, *needles)
+    assert "root:" not in err and "secret-contents" not in err  # never a file's contents
+    return err
+
+
+def test_a_user_scene_under_its_own_folder_is_valid(user_scene, tmp_path, capsys):
+    folder, xml = user_scene
+    assert main(["validate", str(_scenario(tmp_path, xml))]) == 0
+
+
+@pytest.mark.parametrize("value", ["/etc/passwd", "../x/secret.ply", "meshes/../../x/secret.ply", "$f"])
+def test_a_scene_naming_a_file_outside_its_folder_is_refused_before_mitsuba(user_scene, tmp_path, capsys, value):
+    folder, xml = user_scene
+    (tmp_path / "x").mkdir()
+    (tmp_path / "x" / "secret.ply").write_text("secret-contents\n")
+    text = xml.read_text().replace('value="meshes/sea.ply"', f'value="{value}"')
+    if value == "$f":
+        text = text.replace("<scene version=\"2.1.0\">", "<scene version=\"2.1.0\">\n<default name=\"f\" "
+                                                          "value=\"/etc/passwd\"/>")
+    (folder / "bad.xml").write_text(text)
+    _validate_refuses(capsys, _scenario(tmp_path, folder / "bad.xml"), "outside the scene's folder")
+
+
+def test_a_symlink_out_of_the_scene_folder_and_an_include_of_a_system_file_are_refused(user_scene, tmp_path,
+                                                                                       capsys):
+    folder, xml = user_scene
+    secret = tmp_path / "secret.ply"
+    secret.write_text("secret-contents\n")
+    (folder / "meshes" / "link.ply").symlink_to(secret)
+    bad = folder / "link.xml"
+    bad.write_text(xml.read_text().replace("meshes/sea.ply", "meshes/link.ply"))
+    _validate_refuses(capsys, _scenario(tmp_path, bad), "outside the scene's folder")
+    inc = folder / "inc.xml"
+    inc.write_text(xml.read_text().replace("</scene>", '<include filename="/etc/passwd"/>\n</scene>'))
+    _validate_refuses(capsys, _scenario(tmp_path, inc, name="inc"), "<include> file '/etc/passwd'",
+                      "outside the scene's folder")
+
+
+BOMB = ('<?xml version="1.0"?>\n<!DOCTYPE scene [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">'
+        '<!ENTITY c "&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;"><!ENTITY d "&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;">]>\n'
+        '<scene version="2.1.0"><string name="x" value="&d;"/></scene>\n')
+
+
+@pytest.mark.parametrize("content, msg", [
+    (b"this is not xml at all <", "not well-formed XML (line 1"),
+    (b'<scene version="2.1.0"><shape type="ply" id="mesh-sea">\xff\xfe</shape></scene>', "not a text file in UTF-8"),
+    (b'<?xml version="1.0"?>\n<!DOCTYPE scene [<!ENTITY x SYSTEM "file:///etc/passwd">]>\n'
+     b'<scene version="2.1.0"><string name="n" value="&x;"/></scene>', "DOCTYPE or entity declaration"),
+    (BOMB.encode(), "DOCTYPE or entity declaration"),
+    (b'<scene version="2.1.0" xmlns:xi="http://www.w3.org/2001/XInclude"><xi:include href="/etc/passwd" '
+     b'parse="text"/></scene>', "XInclude is not allowed"),
+    (b'<notascene/>', "the root element must be <scene>"),
+])
+def test_malformed_scene_files_are_one_line(user_scene, tmp_path, capsys, content, msg):
+    folder, _ = user_scene
+    bad = folder / "bad.xml"
+    bad.write_bytes(content)
+    _validate_refuses(capsys, _scenario(tmp_path, bad, reflect=False), f"scene: {bad}", msg)
+
+
+def test_a_scene_without_the_sea_and_sea_reflect_is_refused_by_validate(user_scene, tmp_path, capsys):
+    import re
+
+    folder, xml = user_scene
+    nosea = folder / "nosea.xml"
+    nosea.write_text(re.sub(r'<shape type="ply" id="mesh-sea">.*?</shape>', "", xml.read_text(), flags=re.S))
+    _validate_refuses(capsys, _scenario(tmp_path, nosea), "has no sea shape", "sea.reflect")
+    assert main(["validate", str(_scenario(tmp_path, nosea, reflect=False, name="dry"))]) == 0
+
+
+def test_a_ply_declaring_4e9_vertices_is_refused_by_validate(user_scene, tmp_path, capsys):
+    folder, xml = user_scene
+    (folder / "meshes" / "huge.ply").write_bytes(
+        b"ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
+        b"property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n" + b"\0" * 64)
+    big = folder / "big.xml"
+    big.write_text(xml.read_text().replace("meshes/sea.ply", "meshes/huge.ply"))
+    _validate_refuses(capsys, _scenario(tmp_path, big), "declares 4000000000 vertices, above the limit")
+    # and a header that promises more than the file holds
+    (folder / "meshes" / "cut.ply").write_bytes(
+        b"ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\nproperty float y\n"
+        b"property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n" + b"\0" * 64)
+    cut = folder / "cut.xml"
+    cut.write_text(xml.read_text().replace("meshes/sea.ply", "meshes/cut.ply"))
+    _validate_refuses(capsys, _scenario(tmp_path, cut, name="cut"), "truncated")
