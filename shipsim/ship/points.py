@@ -22,7 +22,7 @@ a wing wall, count as PO's ray-cast shadowing counts them.
 every ``spacing`` along its edges (the waterline cut is not an edge), labelled by the part and the feature: a
 ``corner``, a convex ``edge`` (wedge) or a concave ``dihedral`` (the deck-bulwark and deck-deckhouse junctions);
 the highest point of the ship is the ``mast_top``. Every point of a plate carries the horizontal direction of the
-plate's normal and the lobe exponent p = 2 pi (2 min(W, H) / lambda)^2, capped at ``MAX_LOBE`` (the lobe as wide
+plate's normal (raised to the radar's grazing angle) and the lobe exponent p = 2 pi (2 min(W, H) / lambda)^2, capped at ``MAX_LOBE`` (the lobe as wide
 as the plate's narrower PO lobe, lambda / (2 min(W, H))), so its sigma = rcs cos^p(theta)
 (:class:`~shipsim.ship.scatterers.ScattererSet`) averages over azimuth to the plate's sigma_bar: rcs =
 sigma_bar / M(p) / n, M(p) = Gamma((p + 1)/2) / (2 sqrt(pi) Gamma(p/2 + 1)) the azimuth mean of cos^p over the
@@ -299,12 +299,14 @@ def hull_points(model_or_mesh, wavelength, spacing=DEFAULT_SPACING, grazing_rad=
         iso = min(pl["sigma"], pl["height"] ** 2 / math.pi) * EDGE_FLOOR
         ends = [k for k, (_, label) in enumerate(here) if label.endswith(("corner", "trihedral"))] or [0]
         share = (pl["sigma"] - iso) / float(lobe_mean(pl["lobe"])) / len(here)
+        # the lobe points at the radar's elevation: the plate's sigma_bar is its value at that grazing angle
+        lobe_axis = pl["horizontal_normal"] * math.cos(grazing_rad) + np.array([0.0, 0.0, math.sin(grazing_rad)])
         for k, (p_, label) in enumerate(here):
             for iso_part in ((False, True) if k in ends else (False,)):
                 pos.append(p_)
                 rcs.append(iso / len(ends) if iso_part else share)
                 lab.append("mast_top" if part == "mast" and abs(p_[2] - zmax) < 1e-6 else label)
-                nrm.append(pl["horizontal_normal"])
+                nrm.append(lobe_axis)
                 lobe.append(0.0 if iso_part else pl["lobe"])
     if not pos:
         from ..errors import ConfigError
