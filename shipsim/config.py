@@ -247,8 +247,9 @@ class Sea(_Section):
                            "al. 1978) or hybrid (Reilly & Dockery 1990) mean reflectivity, compound-K statistics, "
                            "Doppler from the run's waves (docs/models.md)")
     clutter_shape: NumberOrNull = Field(
-        None, gt=0, le=1000, description="K-distribution shape nu of the clutter texture (default: the empirical "
-                                         "model of Ward, Tough & Watts 2006 from grazing angle and cell area)")
+        None, gt=0, le=1000, description="K-distribution shape nu of the clutter of a compressed range cell (what "
+                                         "the echoes show; default: the empirical model of Ward, Tough & Watts "
+                                         "2006 from grazing angle and cell area)")
     clutter_texture_time_s: Number = Field(1.0, gt=0, le=1000, description="decorrelation time (1/e) of the "
                                                                            "clutter texture (Ward et al. 2006: of "
                                                                            "the order of a second)")
