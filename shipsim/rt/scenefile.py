@@ -124,3 +124,102 @@ def write_scene(folder="scenes", frequency_hz=3.0e9, temperature_c=20.0, salinit
     p = folder / xml_name
     atomic_write(p, lambda tmp: Path(tmp).write_text(xml), overwrite)
     return p
+
+
+#: largest scene XML file read [bytes]; deepest ``<include>`` nesting followed
+MAX_SCENE_BYTES = 16 * 2**20
+MAX_INCLUDE_DEPTH = 8
+_XINCLUDE_NS = "http://www.w3.org/2001/XInclude"
+
+
+def check_scene(xml, *, sea_reflect=False, hull_mesh=None):
+    """Check a user's Mitsuba scene file before Mitsuba sees it (``shipsim validate``; the sionna backend's
+    ``check``). The rule: every file the scene names (a shape's ``filename``, an ``<include>``, a bitmap, after
+    ``$name`` substitution from ``<default>``) must lie under the scene file's own folder (symbolic links
+    resolved), so no file outside the user's intent is read; an included file is checked the same way. Refused,
+    one line naming the file and never quoting its contents: not UTF-8, not well-formed XML, a DOCTYPE or entity
+    declaration (external entities, entity bombs), XInclude, a root other than ``<scene>``, a missing file, a mesh
+    declaring more than :data:`shipsim.ship.mesh.MAX_MESH_ELEMENTS` vertices or faces or shorter than its header
+    says, and, with ``sea_reflect``, a scene without the sea shape (id ``mesh-sea``). Returns the shape ids."""
+    from ..ship.mesh import mesh_counts
+
+    xml = Path(xml)
+    ids = _check_scene_file(xml, xml.resolve().parent, bool(sea_reflect), 0)
+    if hull_mesh is not None:
+        mesh_counts(hull_mesh)
+    return ids
+
+
+def _check_scene_file(xml, root, sea_reflect, depth):
+    import re
+    import xml.etree.ElementTree as ET
+
+    from ..errors import short_repr
+    from ..ship.mesh import mesh_counts
+
+    where = f"scene: {xml}"
+    try:
+        size = xml.stat().st_size
+        if size > MAX_SCENE_BYTES:
+            raise ConfigError(f"{where}: {size} bytes, above the limit {MAX_SCENE_BYTES} for a scene file")
+        raw = xml.read_bytes()
+    except OSError as e:
+        raise ConfigError(f"{where}: cannot read the scene file ({e.strerror or type(e).__name__})") from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise ConfigError(f"{where}: not a text file in UTF-8 (byte {e.start})") from None
+    if re.search(r"<!DOCTYPE|<!ENTITY", text, re.IGNORECASE):
+        raise ConfigError(f"{where}: has a DOCTYPE or entity declaration, which a Mitsuba scene does not need "
+                          "(external entities and entity expansion are refused)")
+    try:
+        tree = ET.fromstring(text)
+    except ET.ParseError as e:
+        line, col = e.position
+        raise ConfigError(f"{where}: not well-formed XML (line {line}, column {col})") from None
+    if tree.tag != "scene":
+        raise ConfigError(f"{where}: the root element must be <scene>, got <{short_repr(tree.tag, 40)}>")
+    defaults = {}
+    for el in tree.iter():
+        if isinstance(el.tag, str) and el.tag.startswith("{" + _XINCLUDE_NS + "}"):
+            raise ConfigError(f"{where}: XInclude is not allowed in a scene (use files under the scene's folder)")
+        if el.tag == "default" and "name" in el.attrib:
+            defaults[el.attrib["name"]] = el.attrib.get("value", "")
+
+    def subst(v):
+        return re.sub(r"\$(\w+)", lambda m: defaults.get(m.group(1), m.group(0)), v)
+
+    def inside(value, what):
+        v = subst(value)
+        if "$" in v:
+            raise ConfigError(f"{where}: {what} {short_repr(value)} names an undefined parameter")
+        p = Path(v)
+        p = (xml.parent / p) if not p.is_absolute() else p
+        rp = p.resolve()
+        if rp != root and root not in rp.parents:
+            raise ConfigError(f"{where}: {what} {short_repr(value)} is outside the scene's folder {root}: a scene "
+                              "may only use files under its own folder")
+        if not rp.is_file():
+            raise ConfigError(f"{where}: {what} {short_repr(value)}: file not found")
+        return rp
+
+    ids = []
+    for el in tree.iter():
+        if el.tag == "include":
+            if depth >= MAX_INCLUDE_DEPTH:
+                raise ConfigError(f"{where}: <include> nested deeper than {MAX_INCLUDE_DEPTH}")
+            inc = inside(el.attrib.get("filename", ""), "<include> file")
+            ids += _check_scene_file(inc, root, False, depth + 1)
+        for key, val in el.attrib.items():
+            if key == "filename" and el.tag != "include":
+                inside(val, f"<{el.tag}> filename")
+        if el.tag == "string" and el.attrib.get("name") == "filename":
+            f = inside(el.attrib.get("value", ""), "filename")
+            if f.suffix.lower() in (".ply", ".obj"):
+                mesh_counts(f)
+        if el.tag == "shape" and "id" in el.attrib:
+            ids.append(el.attrib["id"])
+    if sea_reflect and depth == 0 and not any(i in ("mesh-sea", "sea") for i in ids):
+        raise ConfigError(f"{where}: has no sea shape (id 'mesh-sea') but sea.reflect is true: add the sea, or set "
+                          "sea.reflect: false")
+    return ids

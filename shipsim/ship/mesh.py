@@ -416,3 +416,56 @@ def check_hull(path, vertices, faces, *, max_extent=1000.0, min_extent=1.0):
             raise ConfigError(f"{path}: inverted faces: the normals point inwards (enclosed volume {vol:.4g} m^3 "
                               "< 0); give every face counter-clockwise seen from outside")
     return v, f, notes
+
+
+#: most vertices or faces a mesh file may declare (checked from its header before it is read): 10 million
+#: triangles are ~0.5 GB in a ray tracer, far more than a ship needs at any radar wavelength
+MAX_MESH_ELEMENTS = 10_000_000
+
+
+def mesh_counts(path):
+    """(vertices, faces) a mesh file declares, found without reading its body into memory: a PLY's header counts
+    (a binary body shorter than they need is refused as truncated), an OBJ's ``v`` and ``f`` lines (streamed).
+    One-line ConfigError naming the file for an unreadable or malformed file."""
+    path = Path(path)
+    suf = path.suffix.lower()
+    try:
+        size = path.stat().st_size
+        if suf == ".obj":
+            nv = nf = 0
+            with path.open("rb") as fh:
+                for line in fh:
+                    if line.startswith(b"v "):
+                        nv += 1
+                    elif line.startswith(b"f "):
+                        nf += 1
+            return nv, nf
+        if suf != ".ply":
+            raise ConfigError(f"{path}: unknown mesh type {suf!r}")
+        with path.open("rb") as fh:
+            head = fh.read(65536)
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read the mesh ({e.strerror or e})") from None
+    m = re.search(rb"(?:^|\n)end_header[ \t\r]*(?:\n|$)", head)
+    if not head.startswith(b"ply") or m is None:
+        raise ConfigError(f"{path}: not a PLY file (needs a 'ply' first line and an 'end_header' line in its "
+                          "first 64 KiB)")
+    fmt, elements = _parse_ply_header(path, head[:m.start()].decode("ascii", "replace").splitlines())
+    counts = {name: count for name, count, _ in elements}
+    nv, nf = counts.get("vertex", 0), counts.get("face", 0)
+    for what, n in (("vertices", nv), ("faces", nf)):
+        if n > MAX_MESH_ELEMENTS:
+            raise ConfigError(f"{path}: declares {n} {what}, above the limit {MAX_MESH_ELEMENTS}")
+    if fmt.startswith("binary"):
+        need = 0
+        for _, count, props in elements:
+            row = 0
+            for kind, dt, _ in props:
+                # a list holds at least its count and 3 items (a triangle)
+                row += np.dtype(dt).itemsize if kind == "scalar" else np.dtype(dt[0]).itemsize + 3 * np.dtype(
+                    dt[1]).itemsize
+            need += count * row
+        if size - m.end() < need:
+            raise ConfigError(f"{path}: truncated: its header declares {nv} vertices and {nf} faces, which need at "
+                              f"least {need} bytes, the file has {size - m.end()} after the header")
+    return nv, nf

@@ -209,11 +209,51 @@ def run_sweep(sw, path, *, executor=None, workers=None, scheduler=None, resume=F
     t_start = time.perf_counter()
     kind, nworkers, sched = resolve_executor(sw, executor, workers, scheduler)
     action = _store.check_target(path, overwrite, resume)
+    client = connect(sched) if kind == "scheduler" else None  # before anything is written or run
+    try:
+        return _run_sweep(sw, path, t_start, kind, nworkers, sched, client, action, allow_large, progress, log,
+                          cluster_kwargs)
+    finally:
+        if client is not None:
+            client.close()
+
+
+#: seconds to wait for a Dask scheduler to answer before refusing the sweep
+CONNECT_TIMEOUT_S = 10
+
+
+def connect(sched, timeout_s=None):
+    """A ``dask.distributed.Client`` of the scheduler at ``sched``, connected within ``timeout_s`` [s]; a
+    ShipsimError naming ``--scheduler`` when it does not answer (nothing has been written yet)."""
+    import logging
+
+    from dask.distributed import Client
+
+    timeout_s = CONNECT_TIMEOUT_S if timeout_s is None else timeout_s
+    log = logging.getLogger("distributed")
+    level = log.level
+    log.setLevel(logging.CRITICAL)  # its retries are not the user's business: the one-line error below says it all
+    try:
+        return Client(sched, timeout=f"{timeout_s}s")
+    except Exception as e:  # noqa: BLE001 - OSError, TimeoutError, ValueError of a bad address: one line
+        raise ShipsimError(f"--scheduler: cannot connect to {sched} within {timeout_s} s "
+                           f"({_one_line(e)[:200]})") from None
+    finally:
+        log.setLevel(level)
+
+
+def _run_sweep(sw, path, t_start, kind, nworkers, sched, client, action, allow_large, progress, log,
+               cluster_kwargs):
     nbins = _store.echo_bins(sw) if "echo" in sw.products else None
     ds, enc = _store.template(sw, nbins)
     if action == "resume":
         _store.check_identity(sw, path)
-        done, _err = _store.status(path)
+        done, damaged = _store.verify(path)
+        if damaged:
+            flat = [int(np.ravel_multi_index(i, sw.shape)) for i in damaged]
+            log(f"shipsim: {sw.name}: {len(damaged)} member(s) marked done do not verify against their checksum "
+                f"(damaged store), running them again: {', '.join(sw.label(f) for f in flat[:5])}"
+                f"{' ...' if len(flat) > 5 else ''}")
         pending = [int(f) for f in np.flatnonzero(~done.ravel())]
     else:
         pending = list(range(sw.num_members))
@@ -273,7 +313,7 @@ def run_sweep(sw, path, *, executor=None, workers=None, scheduler=None, resume=F
         if kind == "serial":
             _run_serial(sw, path, rest, nbins, bar, summary)
         else:
-            _run_dask(sw, path, rest, nbins, bar, summary, kind, nworkers, sched, cluster_kwargs or {})
+            _run_dask(sw, path, rest, nbins, bar, summary, kind, nworkers, sched, cluster_kwargs or {}, client)
     finally:
         bar.close()
     done, _ = _store.status(path)
@@ -308,7 +348,7 @@ def _run_serial(sw, path, members, nbins, bar, summary):
         _record(sw, flat, run_member(*_args(sw, flat, path, nbins, False)), bar, summary)
 
 
-def _run_dask(sw, path, members, nbins, bar, summary, kind, nworkers, sched, cluster_kwargs):
+def _run_dask(sw, path, members, nbins, bar, summary, kind, nworkers, sched, cluster_kwargs, client=None):
     import logging
 
     from dask.distributed import Client, LocalCluster, as_completed
@@ -329,11 +369,8 @@ def _run_dask(sw, path, members, nbins, bar, summary, kind, nworkers, sched, clu
         with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
             cluster = LocalCluster(**kw)
         client = Client(cluster)
-    else:
-        try:
-            client = Client(sched, timeout="20s")
-        except (OSError, TimeoutError) as e:
-            raise ShipsimError(f"--scheduler {sched}: cannot connect ({_one_line(e)})") from None
+    elif client is None:
+        client = connect(sched)
     try:
         nthreads = sum(client.nthreads().values()) or 1
         window = 2 * nthreads + 2  # bounded in flight: memory and the scheduler stay small for any sweep size

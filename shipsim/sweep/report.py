@@ -357,6 +357,11 @@ def main(args):
     path = Path(args.store)
     if not store.is_store(path):
         raise ShipsimError(f"{path}: not a shipsim sweep store")
+    _done, damaged = store.verify(path)
+    if damaged:
+        raise ShipsimError(f"{path}: {len(damaged)} member(s) marked done do not verify against their checksum "
+                           f"(damaged store; first at index {list(damaged[0])}); shipsim sweep ... --resume runs "
+                           "them again")
     ds = store.open_dataset(path)
     name = json.loads(ds.attrs["sweep_json"])["name"]
     out = Path(args.out) if args.out else path.parent

@@ -56,7 +56,13 @@ RESERVED_DIMS = ("seed", "case", "metric", "spectrogram_case", "doppler", "frame
 FORBIDDEN_KEYS = {"seed": "the member seeds come from SeedSequence(seed).spawn(...): set the sweep's seeds: N and "
                           "seed: ROOT instead",
                   "cases": "the cases are a store dimension: set them in the base scenario"}
-MAX_MEMBERS = 10_000_000
+#: most members of one sweep, and most grid points (each is planned, every check of ``shipsim validate``, before
+#: anything runs: ~10 ms each): both refused from the axis lengths alone, before any point is built
+MAX_MEMBERS = 1_000_000
+MAX_GRID_POINTS = 10_000
+#: scenario keys that name files: a relative path in a sweep file resolves against the sweep file's folder (as a
+#: scenario file's own do against its folder); the names the scenario itself knows are left alone
+FILE_KEYS = ("ship.rao_table", "ship.scatterers", "ship.hull_mesh", "scene", "ship.hull")
 
 
 @dataclass(frozen=True)
@@ -375,11 +381,53 @@ def _layout(sf):
             swept[key] = where
             coords.append(c)
         layout.append((gname, tuple(group), tuple(coords), True))
-    n = int(np.prod([len(sf.grid[k]) for k in sf.grid] + [len(next(iter(g.values())))
-                                                               for g in sf.zip.values()] + [sf.seeds]))
+    # Python integers (np.prod wraps around in int64 and would let a huge grid through)
+    points = math.prod([len(sf.grid[k]) for k in sf.grid] + [len(next(iter(g.values()))) for g in sf.zip.values()])
+    if points > MAX_GRID_POINTS:
+        _fail_here(f"grid: gives {points} grid points, above the limit {MAX_GRID_POINTS} (each is planned and "
+                   "checked before anything runs); split the sweep")
+    n = points * sf.seeds
     if n > MAX_MEMBERS:
-        _fail_here(f"grid: gives {n} members (grid points x seeds), above the limit {MAX_MEMBERS}")
+        _fail_here(f"grid: gives {n} members ({points} grid points x {sf.seeds} seeds), above the limit "
+                   f"{MAX_MEMBERS}")
     return layout
+
+
+def _resolve_files(user, folder):
+    """A copy of the sweep mapping ``user`` whose relative file paths (:data:`FILE_KEYS`, in ``overrides``,
+    ``grid`` and ``zip`` values) are made absolute against ``folder`` (the sweep file's), as ``base:`` is."""
+    import copy
+
+    from ..config import HULL_NAMES
+
+    def fix(key, v):
+        if (key in FILE_KEYS and isinstance(v, str) and v and v not in ("lcu1610", "hull", *HULL_NAMES)
+                and not Path(v).is_absolute()):
+            return str((folder / v).resolve())
+        return v
+
+    def fix_map(d, prefix=""):
+        if not isinstance(d, dict):
+            return d
+        out = {}
+        for k, v in d.items():
+            key = f"{prefix}{k}" if isinstance(k, str) else k
+            out[k] = fix_map(v, f"{key}.") if isinstance(v, dict) and isinstance(key, str) else fix(key, v)
+        return out
+
+    def fix_axes(d):
+        if not isinstance(d, dict):
+            return d
+        return {k: ([fix(k, v) for v in vals] if isinstance(vals, list) else vals) for k, vals in d.items()}
+
+    user = copy.deepcopy(user)
+    if isinstance(user.get("overrides"), dict):
+        user["overrides"] = fix_map(user["overrides"])
+    if isinstance(user.get("grid"), dict):
+        user["grid"] = fix_axes(user["grid"])
+    if isinstance(user.get("zip"), dict):
+        user["zip"] = {g: fix_axes(grp) for g, grp in user["zip"].items()}
+    return user
 
 
 def _check_values(where, key, vals, base):
@@ -403,11 +451,13 @@ def validate(user, source=None):
 
     if not isinstance(user, dict):
         _fail("sweep", f"must be a mapping, got {short_repr(user)}")
+    folder = Path(source).resolve().parent if source is not None else None
+    if folder is not None:
+        user = _resolve_files(user, folder)
     try:
         sf = SweepFile.model_validate(user)
     except ValidationError as e:
         raise ConfigError(format_error(e, SweepFile)) from None
-    folder = Path(source).resolve().parent if source is not None else None
     name = sf.name
     if name is None:
         name = Path(source).stem if source is not None else "sweep"
@@ -444,11 +494,21 @@ def validate(user, source=None):
 
 
 def check_scheduler(where, addr):
-    """A Dask scheduler address: ``tcp://host:port`` (or tls://, inproc://, ucx://)."""
+    """A Dask scheduler address, parsed whole: ``tcp://host:port`` (or tls, ws, wss, ucx), the host a name, an IPv4
+    address or a bracketed IPv6 address, the port an integer in [1, 65535]; or ``inproc://...``. Whether it
+    answers is checked by :func:`shipsim.sweep.engine.connect` before anything is written."""
     import re
 
-    if not isinstance(addr, str) or not re.match(r"^(tcp|tls|inproc|ucx|ws|wss)://[^\s]+$", addr):
+    msg = None
+    m = re.match(r"^(tcp|tls|ucx|ws|wss)://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9](?:[A-Za-z0-9.-]*[A-Za-z0-9])?)"
+                 r":([^/\s]*)/?$", addr) if isinstance(addr, str) else None
+    if isinstance(addr, str) and re.match(r"^inproc://\S+$", addr):
+        return addr
+    if m is None:
         msg = f"must be a Dask scheduler address like tcp://host:8786, got {short_repr(addr)}"
+    elif not (m.group(3).isdigit() and 1 <= int(m.group(3)) <= 65535):
+        msg = f"the port must be an integer in [1, 65535], got {short_repr(m.group(3))} in {short_repr(addr)}"
+    if msg:
         if where is None:  # inside SweepFile: the key is its field
             _fail_here(msg)
         _fail(where, msg)

@@ -11,6 +11,8 @@ Variables (docs/sweeps.md):
   [grid..., seed, range_bin] (products: echo)
 * ``member_seed`` [grid..., seed] int64 -- the member's scenario seed (from SeedSequence(seed).spawn(n))
 * ``done`` [grid..., seed] bool -- the done mask: written last, after the member's data
+* ``checksum`` [grid..., seed] str -- SHA-256 of the member's data variables as stored ('' when not done):
+  ``--resume`` re-runs, and ``sweep-report`` refuses, a done member whose data do not verify (:func:`verify`)
 * ``error`` [grid..., seed] str -- '' or the one-line error of a failed member
 * ``config_json`` [grid..., seed] str -- the member's resolved scenario (JSON)
 * ``software`` [grid..., seed] str -- the versions the member ran with (JSON)
@@ -20,13 +22,14 @@ Variables (docs/sweeps.md):
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import ShipsimError
+from ..errors import ShipsimError, short_repr
 
 #: per-case metrics, in store order
 METRICS = ("extent_hz", "rms_hz", "max_abs_hz", "spectrogram_extent_20db_hz", "std_surge", "std_sway", "std_heave",
@@ -44,7 +47,10 @@ METRIC_DOC = {
     "snr_reference_db": "reference SNR of the run [dB]"}
 #: variables that differ between two runs of the same sweep by nature (everything else is bit-identical)
 VOLATILE = ("wall_s",)
-FORMAT = 1
+#: 2: a SHA-256 per member (``checksum``) of its data variables, verified on --resume and by sweep-report
+FORMAT = 2
+#: a member's data variables, in the order its checksum hashes them
+DATA_VARS = ("metrics", "spectrogram", "echo_re", "echo_im", "range_m")
 
 
 def _quiet():
@@ -107,6 +113,10 @@ def template(sw, echo_bins=None):
         add("range_m", ("range_bin",), (echo_bins,), np.float64, np.nan,
             {"units": "m", "long_name": "one-way range of the range bin on the first pulse"})
     add("done", (), (), bool, False, {"long_name": "the member finished and its data are stored (done mask)"})
+    ds["checksum"] = (dims, np.full(shape, "", dtype=np.dtypes.StringDType()),
+                      {"long_name": "SHA-256 of the member's data variables as stored (" + ", ".join(DATA_VARS)
+                                    + ", those present, in that order); '' for a member not done"})
+    enc["checksum"] = {"chunks": one}
     add("wall_s", (), (), np.float64, np.nan, {"units": "s", "long_name": "run time of the member (volatile)"})
     sdt = np.dtypes.StringDType()
     for name, long in (("error", "one-line error of a failed member ('' when none)"),
@@ -172,6 +182,11 @@ def check_target(path, overwrite, resume):
     """Before any work: an existing store is resumed (--resume), replaced (--overwrite, only a shipsim sweep store)
     or refused."""
     p = Path(path)
+    if p.is_symlink() and not resume:
+        # --overwrite would delete what the link points at (outside the named path); a new store would be written
+        # wherever it points
+        raise ShipsimError(f"{p}: is a symbolic link (to {short_repr(os.readlink(p))}); name the store itself, not "
+                           "a link to it")
     if p.exists() or p.is_symlink():
         if resume:
             if not is_store(p):
@@ -191,16 +206,28 @@ def check_target(path, overwrite, resume):
 
 
 def create(sw, path, ds, enc, replace=False):
-    """Write the template (metadata, coordinates, member seeds; member chunks absent = pending)."""
+    """Write the template (metadata, coordinates, member seeds; member chunks absent = pending): into a temporary
+    folder beside ``path``, then renamed to it, so that of two sweeps creating one new store one wins and the other
+    is refused with one line (a rename onto an existing folder fails) instead of both writing into one store."""
+    import tempfile
+
     p = Path(path)
-    if replace:
-        shutil.rmtree(p)
     p.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent))
     w = _quiet()
     try:
-        ds.to_zarr(p, mode="w-", compute=False, encoding=enc, zarr_format=3)
+        ds.to_zarr(tmp, mode="w", compute=False, encoding=enc, zarr_format=3)
+        if replace and p.exists() and is_store(p) and not p.is_symlink():
+            shutil.rmtree(p)
+        try:
+            os.rename(tmp, p)
+        except OSError:
+            raise ShipsimError(f"{p}: another sweep created this store meanwhile; wait for it, then --resume it (or "
+                               "--overwrite to replace it)") from None
     finally:
         w.__exit__(None, None, None)
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
 
 
 def open_group(path, mode="r+"):
@@ -229,16 +256,75 @@ def status(path):
     return np.asarray(g["done"][...], dtype=bool), np.asarray(g["error"][...]).astype(object)
 
 
+def _digest(arrays):
+    """SHA-256 (hex) of a member's data arrays, in :data:`DATA_VARS` order (``arrays``: name -> array as stored)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in DATA_VARS:
+        if name in arrays:
+            a = np.ascontiguousarray(arrays[name])
+            h.update(name.encode() + str(a.dtype).encode() + repr(a.shape).encode() + a.tobytes())
+    return h.hexdigest()
+
+
 def write_member(path, index, values, group=None):
-    """Store one member at ``index`` (grid index..., replicate): its data variables first, ``done`` last."""
+    """Store one member at ``index`` (grid index..., replicate): its data variables, their checksum, ``done``
+    last."""
     g = group if group is not None else open_group(path)
     index = tuple(int(i) for i in index)
-    for name in ("metrics", "spectrogram", "echo_re", "echo_im", "range_m", "error", "config_json", "software",
-                 "wall_s"):
+    stored = {}
+    for name in DATA_VARS + ("error", "config_json", "software", "wall_s"):
         if name in values:
             v = values[name]
-            g[name][index] = v if isinstance(v, str) else np.asarray(v, dtype=g[name].dtype)
-    g["done"][index] = np.bool_(values.get("done", False))
+            v = v if isinstance(v, str) else np.asarray(v, dtype=g[name].dtype)
+            g[name][index] = v
+            if name in DATA_VARS:
+                stored[name] = v
+    done = bool(values.get("done", False))
+    g["checksum"][index] = _digest(stored) if done else ""
+    g["done"][index] = np.bool_(done)
+
+
+def _read_each(arr, shape, fill):
+    """``arr[...]`` as numpy; where the whole read fails (a damaged chunk), member by member, ``fill`` where one
+    fails."""
+    try:
+        return np.asarray(arr[...])
+    except Exception:  # noqa: BLE001 - a truncated or foreign chunk: find which
+        out = np.full(shape, fill, dtype=object)
+        for idx in np.ndindex(*shape):
+            try:
+                out[idx] = arr[idx]
+            except Exception:  # noqa: BLE001
+                pass
+        return out
+
+
+def verify(path):
+    """(done mask, damaged) of a store: ``done`` [grid..., seed] bool holds only the members whose data read back
+    and match their checksum; ``damaged`` lists the index tuples of members marked done that do not (a chunk
+    deleted, truncated or changed). A store without checksums (made before format 2) is refused."""
+    g = open_group(path, "r")
+    if "checksum" not in g:
+        raise ShipsimError(f"{path}: made by an older shipsim (no member checksums, format "
+                           f"{g.attrs.get('shipsim_sweep', '?')}); its data cannot be verified: --overwrite to re-run "
+                           "it")
+    shape = tuple(g["done"].shape)
+    done = _read_each(g["done"], shape, False).astype(bool)
+    sums = _read_each(g["checksum"], shape, "")
+    names = [n for n in DATA_VARS if n in g]
+    damaged = []
+    for idx in zip(*np.nonzero(done)):
+        idx = tuple(int(i) for i in idx)
+        try:
+            ok = _digest({n: np.asarray(g[n][idx]) for n in names}) == str(sums[idx])
+        except Exception:  # noqa: BLE001 - an unreadable chunk is a damaged member
+            ok = False
+        if not ok:
+            done[idx] = False
+            damaged.append(idx)
+    return done, damaged
 
 
 def open_dataset(path):

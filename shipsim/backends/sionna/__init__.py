@@ -55,6 +55,16 @@ class SionnaBackend(Backend):
     requires = ("sionna.rt", "mitsuba", "drjit")
     progress_within_blocks = True
 
+    @classmethod
+    def check(cls, context):
+        """Plan-time checks (``shipsim validate``), before Mitsuba sees the scene: the scene file and every file it
+        names (:func:`shipsim.rt.scenefile.check_scene`: under the scene's folder, well-formed UTF-8 XML without
+        entities or XInclude, meshes within their limits, the sea shape present for ``sea.reflect``)."""
+        from ...rt.scenefile import check_scene, scene_files
+
+        xml, hull = scene_files(context.scene, context.hull_mesh)
+        check_scene(xml, sea_reflect=bool(context.sea.reflect), hull_mesh=hull)
+
     def set_progress(self, callback):
         self._on_progress = callback
 
