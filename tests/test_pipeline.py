@@ -75,7 +75,8 @@ def test_range_gate_follows_the_track():
     with range_gate: fixed one window covers the whole 463 m track. The ship's echo peak sits at its range."""
     from shipsim.constants import C0
 
-    base = dict(SMALL, duration_s=30.0, ship={"speed_kn": 30.0}, geometry={"course_deg": 0.0},
+    # the box test hull: this test is about the gate, not the ship (its isotropic points fill the window)
+    base = dict(SMALL, duration_s=30.0, ship={"speed_kn": 30.0, "hull": "box"}, geometry={"course_deg": 0.0},
                 motion={"num_frequencies": 10, "dofs": []})
     track = scenario.run(quick_config(base, radar={"noise": False, "prf_hz": 500.0}))
     fixed = scenario.run(quick_config(base, radar={"noise": False, "prf_hz": 500.0, "range_gate": "fixed"}))
