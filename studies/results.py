@@ -191,7 +191,7 @@ def write_results(args):
     rao_fig = raos.rao_figure(out / "figures" / "rao_closed_form_vs_bem.png")
     lines += raos.section(rao_fig, out, SEEDS[:1] if quick else SEEDS) + [""]
     for extra in (out / "results_multipath.md", out / "results_mesh.md", out / "results_clutter.md",
-                  out / "results_sweep.md"):
+                  out / "results_sweep.md", out / "results_isar.md"):
         if extra.is_file():
             lines += [extra.read_text()]
     _write_text(out / "results.md", "\n".join(lines) + "\n")
