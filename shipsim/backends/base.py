@@ -6,7 +6,10 @@ of its propagation model only; :func:`apply_rules` then applies, identically for
 
 * the aspect-dependent RCS lobe of each scattering point (:meth:`ScattererSet.aspect_factor`), on the virtual
   sources of the path's two legs (``PathTable.source_in`` / ``source_out``; the radar for a direct path);
-* the calm-sea mask: a point below the sea surface (earth z < 0) returns nothing (gain 0, Doppler NaN);
+* the waterline: in a still sea a point below the sea surface (earth z < 0) returns nothing (gain 0, Doppler NaN);
+  in waves (``PoseBlock.wave_elevation``, the run's own wave field at the points) its gain is multiplied by the
+  probability that it is dry, Phi(h / sigma_w) of its height h above the local surface (:func:`waterline_factor`,
+  docs/models.md "Waterline");
 * with ``sea.roughness`` (not 'none'), the rough-sea factor of each sea bounce (:mod:`shipsim.clutter.roughness`).
 
 Window culling (paths that cannot reach the receive window) is done by the simulate stage. A backend is a subclass
@@ -96,10 +99,51 @@ class PoseBlock:
     reference_velocity: np.ndarray
     rotation: np.ndarray
     angular_velocity: Optional[np.ndarray] = None
+    #: wave elevation [m] [P, N] of the run's wave field at the scattering points (earth x, y of ``positions``),
+    #: None in a still sea; ``waterline_sigma`` [m] the spread of the water line about it (:func:`waterline_factor`)
+    wave_elevation: Optional[np.ndarray] = None
+    waterline_sigma: float = 0.0
+    #: the sea surface of the block (:class:`WaveSurface`: elevation at any earth points at the block's times), None
+    #: in a still sea; a mesh backend clips its facets at it
+    sea_surface: Any = None
 
     @property
     def num_pulses(self):
         return self.positions.shape[0]
+
+
+#: spread of the water line on the hull about the undisturbed wave elevation, as a fraction of the rms wave
+#: elevation (docs/models.md "Waterline": an estimate of what the incident-wave elevation leaves out -- the hull's
+#: diffracted and radiated waves, run-up and the short waves the synthesis does not resolve)
+WATERLINE_SPREAD = 0.25
+
+
+@dataclass(frozen=True)
+class WaveSurface:
+    """The sea surface of one block of pulses: ``waves`` (:class:`shipsim.clutter.spectrum.WaveField`, the run's
+    own wave components), ``t`` [s] [P] the block's pulse times, ``sigma`` [m] the water line's spread
+    (:func:`waterline_factor`)."""
+
+    waves: Any
+    t: np.ndarray
+    sigma: float
+
+    def elevation(self, x, y):
+        """Wave elevation [m] [P, M] at earth points (``x``, ``y``) [m] [P, M], one row per pulse of the block."""
+        return self.waves.elevation(self.t, x, y)
+
+
+def waterline_factor(h, sigma):
+    """The factor [-] (same shape as ``h``) by which a point ``h`` [m] above the local sea surface scatters:
+    ``sigma`` [m] 0 (a still sea): 1 for h >= 0, 0 below (the hard rule); sigma > 0: the probability that the point
+    is dry when the water line is Gaussian about the wave elevation with standard deviation sigma,
+    Phi(h / sigma) = erfc(-h / (sigma sqrt 2)) / 2 (the coherent mean of its echo), 0 below -8 sigma."""
+    h = np.asarray(h, float)
+    if sigma <= 0:
+        return (h >= 0.0).astype(float)
+    from scipy.special import erfc
+
+    return np.where(h < -8.0 * sigma, 0.0, 0.5 * erfc(-h / (sigma * np.sqrt(2.0))))
 
 
 class Backend:
@@ -209,8 +253,12 @@ def _point_rules(paths, block, scatterers, radar_position, sea=None):
         vout = rp if paths.source_out is None else paths.source_out
         f = scatterers.aspect_factor(block.rotation, block.positions[:, idx, :], vin, vout, idx)
         paths.gain = paths.gain * f
-    below = block.positions[:, :, 2][:, idx] < 0.0  # gather heights only: [P, num_paths]
-    if below.any():
-        paths.gain = np.where(below, 0.0, paths.gain)
+    if block.wave_elevation is None:  # a still sea: the calm plane z = 0, a hard rule
+        below = block.positions[:, :, 2][:, idx] < 0.0  # gather heights only: [P, num_paths]
+        if below.any():
+            paths.gain = np.where(below, 0.0, paths.gain)
+    else:  # waves: the probability that the point is dry above the local surface
+        f = waterline_factor(block.positions[:, :, 2] - block.wave_elevation, block.waterline_sigma)
+        paths.gain = paths.gain * f[:, idx]
     paths.doppler = np.where(paths.gain != 0, paths.doppler, np.nan)
     return paths

@@ -19,8 +19,17 @@ leg to T' (sin psi = (z_f + h) / r_T'), lengths r_in + r_out from the facet's fl
 -(u_in + u_out) . v_f / lambda from the centroid's rigid-body velocity v_f = v_ref + omega x (r_f - r_ref).
 The phase of each facet is exact; its echo sits at its centroid's delay.
 
+**Waterline.** In a still sea a facet takes part when its centroid is above the calm plane z = 0. In waves
+(``PoseBlock.sea_surface``: the run's own wave field) every facet is clipped at the instantaneous local surface,
+every pulse: the surface elevation zeta at the facet (bilinear in the body-frame grid ``WAVE_GRID_M`` on which it
+is sampled each pulse, at the posed points (x_B, y_B, 0)) is taken as level across the facet, the heights
+h_i = z_i - zeta of its three posed vertices cut it along h = 0, and the PO integral runs over the emerged part
+only (:func:`clipped_tri_integral`: one triangle or a quadrilateral as two, phases and areas linear in the cut):
+a facet emerges continuously, without the on/off of a centroid test.
+
 **Visibility.** A facet takes part in a leg when it faces the leg's source (n . u > 0, every pulse), its
-centroid is above the sea (every pulse), and a ray from its centroid (offset ``ray_offset_m`` along its normal)
+centroid is above the sea (every pulse; in waves: above the block's lowest sampled surface less the largest facet
+edge, the clipping deciding the rest), and a ray from its centroid (offset ``ray_offset_m`` along its normal)
 towards the source meets no part of the hull: towards T unbounded, towards T' up to the sea point where the
 leg reflects. The ray casts use Mitsuba's ``ray_test`` on the LLVM variant in the **body frame**: the hull's
 acceleration structure is built once from the (unsubdivided) mesh, and a pose only changes the ray directions.
@@ -53,6 +62,20 @@ from ..paths import PathTable
 from .base import Backend
 
 KIND_LEGS = ((0, 0), (1, 0), (0, 1), (1, 1))  # kind -> (incident source, scattered source): 0 radar, 1 image
+#: spacing [m] of the body-frame grid on which the sea surface is sampled each pulse (waves only); the bilinear
+#: interpolation error of a component of amplitude a and wavenumber k is below a (k h)^2 / 4 (SS4's energetic
+#: waves, k < 0.1 rad/m: < 0.3 % of their amplitude)
+WAVE_GRID_M = 1.0
+
+
+#: memory the PO backend's path table of one block may take [bytes] (the run's memory limit, docs/errors.md)
+PO_MEMORY_BYTES = 6 * 2**30
+#: measured time per facet and pulse [s] (13 828 facets, ~3 ms a pulse; docs/benchmarks.md), for the estimate
+PO_SECONDS_PER_FACET_PULSE = 2.2e-7
+#: most facets after subdivision: ~0.2 s a pulse, an hour for a 5000-pulse run at the rate above
+MAX_PO_FACETS = 1_000_000
+#: fraction of a closed hull's facets that face a leg's source (the columns of a block's path table)
+PO_VISIBLE_FRACTION = 0.5
 
 
 def hull_mesh_path(context):
@@ -101,9 +124,37 @@ def _fresnel(eps, sin_psi, horizontal):
     return (a - q) / den
 
 
+@nb.njit(cache=True, inline="always")
+def clipped_tri_integral(p0, p1, p2, h0, h1, h2, area):
+    """\\int exp(j q.(r - c)) dS over the part of a triangle where the height h >= 0 (h linear over it, h_m at the
+    vertices [m]), from the vertex phases p_m = q.(v_m - c) [rad] and the triangle's area [m^2]: the emerged
+    triangle (one vertex above) or quadrilateral as two triangles (two above), vertices, phases and areas linear
+    along the cut edges. All three above: the whole triangle; none: 0."""
+    n_up = (h0 > 0.0) + (h1 > 0.0) + (h2 > 0.0)
+    if n_up == 3:
+        return tri_integral(p0, p1, p2, area)
+    if n_up == 0:
+        return 0j
+    # rotate so that vertex a is the odd one: alone above (n_up 1) or alone below (n_up 2)
+    if (h0 > 0.0) == (n_up == 1):
+        pa, pb, pc, ha, hb, hc = p0, p1, p2, h0, h1, h2
+    elif (h1 > 0.0) == (n_up == 1):
+        pa, pb, pc, ha, hb, hc = p1, p2, p0, h1, h2, h0
+    else:
+        pa, pb, pc, ha, hb, hc = p2, p0, p1, h2, h0, h1
+    tb = ha / (ha - hb)  # fraction from a towards b where h = 0
+    tc = ha / (ha - hc)
+    pab = pa + tb * (pb - pa)
+    pac = pa + tc * (pc - pa)
+    if n_up == 1:  # the emerged triangle a, ab, ac
+        return tri_integral(pa, pab, pac, area * tb * tc)
+    # a below: the emerged quadrilateral b, c, ac, ab = triangles (b, c, ac) and (b, ac, ab)
+    return (tri_integral(pb, pc, pac, area * (1.0 - tc)) + tri_integral(pb, pac, pab, area * tc * (1.0 - tb)))
+
+
 @nb.njit(cache=True, parallel=True)
 def _po_kernel(ref, R, vref, w, cB, nB, off, area, src, col_f, col_k, cast_id, vis, lam, horizontal, eps_sea,
-               fresnel_hull, eps_hull, L, G, D):
+               fresnel_hull, eps_hull, L, G, D, wavy, Z, gidx, gw):
     npul = ref.shape[0]
     ncol = col_f.shape[0]
     k = 2.0 * math.pi / lam
@@ -136,7 +187,18 @@ def _po_kernel(ref, R, vref, w, cB, nB, off, area, src, col_f, col_k, cast_id, v
             r_out = math.sqrt(ox * ox + oy * oy + oz * oz)
             ox, oy, oz = ox / r_out, oy / r_out, oz / r_out
             L[p, c] = r_in + r_out
-            if cz < 0.0 or vis[ci, f, si] == 0 or vis[ci, f, so] == 0:
+            if vis[ci, f, si] == 0 or vis[ci, f, so] == 0:
+                continue
+            h0 = h1 = h2 = 1.0
+            if wavy:  # heights of the posed vertices above the local surface (module docstring, Waterline)
+                zeta = (gw[f, 0] * Z[p, gidx[f, 0]] + gw[f, 1] * Z[p, gidx[f, 1]] + gw[f, 2] * Z[p, gidx[f, 2]]
+                        + gw[f, 3] * Z[p, gidx[f, 3]])
+                h0 = cz - zeta + Rp[2, 0] * off[f, 0, 0] + Rp[2, 1] * off[f, 0, 1] + Rp[2, 2] * off[f, 0, 2]
+                h1 = cz - zeta + Rp[2, 0] * off[f, 1, 0] + Rp[2, 1] * off[f, 1, 1] + Rp[2, 2] * off[f, 1, 2]
+                h2 = cz - zeta + Rp[2, 0] * off[f, 2, 0] + Rp[2, 1] * off[f, 2, 1] + Rp[2, 2] * off[f, 2, 2]
+                if h0 <= 0.0 and h1 <= 0.0 and h2 <= 0.0:
+                    continue
+            elif cz < 0.0:
                 continue
             nx = Rp[0, 0] * nB[f, 0] + Rp[0, 1] * nB[f, 1] + Rp[0, 2] * nB[f, 2]
             ny = Rp[1, 0] * nB[f, 0] + Rp[1, 1] * nB[f, 1] + Rp[1, 2] * nB[f, 2]
@@ -153,7 +215,10 @@ def _po_kernel(ref, R, vref, w, cB, nB, off, area, src, col_f, col_k, cast_id, v
             p0 = qbx * off[f, 0, 0] + qby * off[f, 0, 1] + qbz * off[f, 0, 2]
             p1 = qbx * off[f, 1, 0] + qby * off[f, 1, 1] + qbz * off[f, 1, 2]
             p2 = qbx * off[f, 2, 0] + qby * off[f, 2, 1] + qbz * off[f, 2, 2]
-            I = tri_integral(p0, p1, p2, area[f])
+            if wavy:
+                I = clipped_tri_integral(p0, p1, p2, h0, h1, h2, area[f])
+            else:
+                I = tri_integral(p0, p1, p2, area[f])
             ex, ey, ez = _pol(ix, iy, iz, horizontal)
             rxp, ryp, rzp = _pol(ox, oy, oz, horizontal)  # e_r = e_pol(-s) = e_pol(u_out)
             ne = nx * ex + ny * ey + nz * ez
@@ -191,11 +256,39 @@ class PoBackend(Backend):
 
     @classmethod
     def check(cls, context):
-        """Plan-time checks (``shipsim validate``): the hull mesh is readable and sound."""
+        """Plan-time checks (``shipsim validate``): the hull mesh is readable and sound, and its work fits: the
+        facets after subdivision (counted with a bound, :func:`shipsim.em.po.subdivided_count`) times the path
+        kinds per facet times a block's pulses must hold in :data:`PO_MEMORY_BYTES` (the path table of a block
+        is [pulses, facets x kinds] of 32 bytes); a mesh declaring more faces than that is refused from its header,
+        before it is read. The estimated time (about :data:`PO_SECONDS_PER_FACET_PULSE` per facet and pulse) is
+        in the message."""
+        from ..em.po import default_max_edge, subdivided_count
+        from ..errors import ConfigError
+        from ..pipeline.plan import BLOCK_PULSES
+        from ..ship.mesh import mesh_counts
+
+        o = context.options if context.options is not None else PoOptions()
         path = hull_mesh_path(context)
-        _, _, notes = load_hull(path)
-        for n in notes:
-            warnings.warn(n, stacklevel=2)
+        kinds = 4 if (bool(context.sea.reflect) and bool(o.sea_paths)) else 1
+        # a block's path table holds the facets facing the legs: about half of a closed hull's, times the kinds
+        per_facet = 32 * BLOCK_PULSES * kinds * PO_VISIBLE_FRACTION
+        max_facets = int(min(MAX_PO_FACETS, PO_MEMORY_BYTES // per_facet))
+        why = (f"at most {max_facets} facets: {MAX_PO_FACETS} for the time (about {PO_SECONDS_PER_FACET_PULSE:g} s "
+               f"per facet and pulse), and {PO_MEMORY_BYTES / 2**30:g} GiB for a block's paths ({kinds} path kind(s) "
+               f"x {BLOCK_PULSES} pulses x 32 bytes per facing facet)")
+        key = "ship.hull_mesh" if context.hull_mesh is not None else "scene"
+        _, nf = mesh_counts(path)
+        if nf > max_facets:
+            raise ConfigError(f"{key}: {path}: {nf} faces would need about {nf * per_facet / 2**30:.3g} GiB a block "
+                              f"and {nf * PO_SECONDS_PER_FACET_PULSE:.3g} s a pulse ({why}); use a coarser mesh")
+        v, f, notes = load_hull(path)
+        h = float(o.max_facet_m) if o.max_facet_m is not None else default_max_edge(context.radar.bandwidth)
+        if subdivided_count(v, f, h, max_facets) > max_facets:
+            what = "po.max_facet_m" if o.max_facet_m is not None else "po.max_facet_m (default c / (4 B))"
+            raise ConfigError(f"{what}: {h:.4g} m cuts the hull into more than {max_facets} facets ({why}); use a "
+                              "larger po.max_facet_m or a smaller hull")
+        for note in notes:
+            warnings.warn(note, stacklevel=2)
 
     def __init__(self, context, recast_deg=None):
         from ..em.po import default_max_edge, facets, subdivide
@@ -229,9 +322,28 @@ class PoBackend(Backend):
         else:
             self.eps_hull = complex(1.0, 0.0)
         self.offset = float(o.ray_offset_m)
+        self._wave_grid = None  # built on the first block in waves (:meth:`wave_grid`)
         self._scene = None
         self._warned = False
         self.stats = {"casts": 0, "rays": 0, "cast_s": 0.0, "kernel_s": 0.0, "pulses": 0, "columns": 0}
+
+    def wave_grid(self):
+        """(grid [G, 3] [m], gidx [F, 4], gw [F, 4]): the body-frame grid (x_B, y_B, 0) over the hull's plan, spacing
+        WAVE_GRID_M (at most 400 x 400 points), on which a wavy sea is sampled each pulse, and each facet's bilinear
+        indices and weights in it (its centroid's x_B, y_B)."""
+        if self._wave_grid is None:
+            lo, hi = self.vertices[:, :2].min(axis=0), self.vertices[:, :2].max(axis=0)
+            nx, ny = (min(400, max(2, int(math.ceil((hi[i] - lo[i]) / WAVE_GRID_M)) + 1)) for i in range(2))
+            gx, gy = np.linspace(lo[0], hi[0], nx), np.linspace(lo[1], hi[1], ny)
+            grid = np.stack([np.repeat(gx, ny), np.tile(gy, nx), np.zeros(nx * ny)], axis=1)
+            fx = np.clip((self.cB[:, 0] - lo[0]) / max(gx[1] - gx[0], 1e-12), 0, nx - 1 - 1e-9)
+            fy = np.clip((self.cB[:, 1] - lo[1]) / max(gy[1] - gy[0], 1e-12), 0, ny - 1 - 1e-9)
+            i, j = fx.astype(np.int64), fy.astype(np.int64)
+            u, v = fx - i, fy - j
+            gidx = np.stack([i * ny + j, (i + 1) * ny + j, i * ny + j + 1, (i + 1) * ny + j + 1], axis=1)
+            gw = np.stack([(1 - u) * (1 - v), u * (1 - v), (1 - u) * v, u * v], axis=1)
+            self._wave_grid = (grid, gidx, gw)
+        return self._wave_grid
 
     # -- ray casting --------------------------------------------------------------------------------------------
     def _hull_scene(self):
@@ -254,13 +366,14 @@ class PoBackend(Backend):
         self.stats["rays"] += n
         return hit
 
-    def cast(self, ref, R):
+    def cast(self, ref, R, zmin=None):
         """Visibility of every facet's two legs for one pose: uint8 [F, 2] (leg 0 to the radar, 1 to its image):
-        facing the source, centroid above the sea, and no hull on the ray (module docstring)."""
+        facing the source, centroid above the sea, and no hull on the ray (module docstring). ``zmin`` [m]: in
+        waves, the lowest sea surface of the block (a facet above it less the largest facet edge may emerge)."""
         t0 = time.perf_counter()
         c = ref[None, :] + self.cB @ R.T
         vis = np.zeros((self.num_facets, 2), np.uint8)
-        above = c[:, 2] > 0.0
+        above = c[:, 2] > 0.0 if zmin is None else c[:, 2] > zmin - self.max_edge
         for leg in range(2 if self.reflect else 1):
             d = self.src[leg][None, :] - c
             r = np.linalg.norm(d, axis=1)
@@ -270,7 +383,7 @@ class PoBackend(Backend):
             if leg == 0:
                 maxt = np.full(idx.size, np.inf)
             else:  # up to the sea point: the ray descends from height c_z at rate -d_z
-                maxt = c[idx, 2] / np.maximum(-d[idx, 2] / r[idx], 1e-300)
+                maxt = np.maximum(c[idx, 2], 0.0) / np.maximum(-d[idx, 2] / r[idx], 1e-300)
             hit = self.occluded(self.cB[idx] + self.offset * self.nB[idx], dB[idx], maxt)
             vis[idx[~hit], leg] = 1
         self.stats["casts"] += 1
@@ -308,9 +421,20 @@ class PoBackend(Backend):
                 warnings.warn(f"po.max_facet_m: facets up to {self.max_edge:.3g} m are beyond the plane-wave limit "
                               f"{dmax:.3g} m at range {rmin:.0f} m (k D^2 / R <= pi/8); lower po.max_facet_m",
                               stacklevel=2)
+        wavy = block.sea_surface is not None
+        if wavy:  # the sea surface at the posed grid points, every pulse [P, G]
+            from ..ship.kinematics import _rotate
+
+            grid, gidx, gw = self.wave_grid()
+            gp = ref[:, None, :] + _rotate(R, grid)
+            Z = np.ascontiguousarray(block.sea_surface.elevation(gp[..., 0], gp[..., 1]))
+            zmin = float(Z.min())
+        else:
+            Z, zmin = np.zeros((npul, 1)), None
+            gidx, gw = np.zeros((self.num_facets, 4), np.int64), np.zeros((self.num_facets, 4))
         plan = self.cast_plan(ref, R)
         cast_pulses = np.nonzero(plan)[0]
-        vis = np.stack([self.cast(ref[p], R[p]) for p in cast_pulses])  # [ncast, F, 2]
+        vis = np.stack([self.cast(ref[p], R[p], zmin) for p in cast_pulses])  # [ncast, F, 2]
         cast_id = (np.cumsum(plan) - 1).astype(np.int64)
         # the columns some cast saw: kind-major, facet order within a kind
         anyv = vis.max(axis=0)  # [F, 2]
@@ -331,16 +455,23 @@ class PoBackend(Backend):
         if ncol:
             _po_kernel(ref, R, vref, w, self.cB, self.nB, self.off, self.area, self.src, col_f, col_k, cast_id,
                        vis, self.radar.wavelength, self.horizontal, complex(self.sea.permittivity),
-                       self.fresnel_hull, self.eps_hull, L, G, D)
+                       self.fresnel_hull, self.eps_hull, L, G, D, wavy, Z, gidx, gw)
         self.stats["kernel_s"] += time.perf_counter() - t0
         self.stats["pulses"] += npul
         self.stats["columns"] += ncol
         si = np.array([KIND_LEGS[k][0] for k in col_k], int)
         so = np.array([KIND_LEGS[k][1] for k in col_k], int)
-        # the scatterer set's Doppler (free-space, NaN below the sea)
+        # the scatterer set's Doppler (free-space, NaN below the sea; in waves where the point rules give it no
+        # echo: waterline factor 0 above the local surface, as apply_rules does for the point backends)
         fs = free_space_paths(block.t, block.positions, block.velocities, np.ones(block.positions.shape[1]),
                               self.radar.position, self.radar.wavelength)
-        sdop = np.where(block.positions[..., 2] < 0.0, np.nan, fs.doppler)
+        if block.wave_elevation is None:
+            wet = block.positions[..., 2] < 0.0
+        else:
+            from .base import waterline_factor
+
+            wet = waterline_factor(block.positions[..., 2] - block.wave_elevation, block.waterline_sigma) == 0.0
+        sdop = np.where(wet, np.nan, fs.doppler)
         return PathTable(np.asarray(block.t), L, G, D, np.full(ncol, -1), col_k,
                          info={"casts": int(cast_pulses.size), "facets": self.num_facets},
                          source_in=self.src[si][None], source_out=self.src[so][None], facet=col_f,

@@ -57,6 +57,29 @@ class WaveField:
         self.mean_direction = float(np.angle(np.sum(a2 * np.exp(1j * beta)))) if a2.sum() > 0 else 0.0
         self.stokes = np.array([np.sum(a2 * self.omega * self.k * self.kx), np.sum(a2 * self.omega * self.k * self.ky)])
 
+    @property
+    def rms_elevation(self):
+        """Standard deviation of the elevation [m]: sqrt(sum |c_n|^2 / 2) (0 for a still sea)."""
+        return float(np.sqrt(np.sum(np.abs(self.c) ** 2) / 2))
+
+    def elevation(self, t, x, y):
+        """Wave elevation [m] [P, M] at earth points (``x``, ``y``) [m] [P, M] at times ``t`` [s] [P]:
+        zeta = Re sum_n c_n exp(j (omega_n t - k_n . (r - p0))) (docs/conventions.md), one point per (pulse, point),
+        each a sum over the components in their order (the same bits whatever the thread count)."""
+        t = np.ascontiguousarray(t, float)
+        x = np.ascontiguousarray(x, float)
+        y = np.ascontiguousarray(y, float)
+        if x.shape != y.shape or x.ndim != 2 or x.shape[0] != t.size:
+            raise ValueError(f"elevation: x and y must be [P, M] with P = len(t); got {x.shape}, {y.shape}, {t.shape}")
+        out = np.empty(x.shape)
+        amp = np.abs(self.c)
+        keep = amp > 0
+        from ._elevation import elevation_kernel
+
+        elevation_kernel(t, x - self.p0[0], y - self.p0[1], self.omega[keep], (self.k * self.kx)[keep],
+                         (self.k * self.ky)[keep], amp[keep], np.angle(self.c[keep]), out)
+        return out
+
     def radial_weights(self, psi):
         """Radial velocity amplitude factor per component for a look along +x at grazing ``psi``: [N]."""
         return np.sqrt((math.cos(psi) * self.kx) ** 2 + math.sin(psi) ** 2)

@@ -1,7 +1,8 @@
 """Simulate stage: poses -> paths -> echoes, a generator over blocks of pulses.
 
 It reads only the typed plan (:class:`shipsim.pipeline.plan.Plan`). For each case (its DOFs enabled on the run's
-one motion model), :func:`simulate` evaluates the motion, then for each block of ``plan.block_pulses`` pulses: the scatterers' poses, the backend's paths, the rules
+one motion model), :func:`simulate` evaluates the motion, then for each block of ``plan.block_pulses`` pulses: the scatterers' poses, the wave elevation at them (the run's own wave field,
+:meth:`shipsim.clutter.spectrum.WaveField.elevation`, in the PoseBlock; none in a still sea), the backend's paths, the rules
 shared by every backend, window culling, echo synthesis (compressed, or raw IQ and matched filter when asked), noise
 (from the run's ``noise`` stream, block by block) and the bulk motion compensation. It yields one
 :class:`EchoBlock` per block; what to keep of it is the consumer's choice (``shipsim.pipeline.run`` keeps the echoes in
@@ -16,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..backends.base import PoseBlock, apply_rules
+from ..backends.base import WATERLINE_SPREAD, PoseBlock, WaveSurface, apply_rules
 from ..constants import C0
 
 
@@ -72,13 +73,25 @@ def simulate(plan, motion_model, backend, rngs, *, raw_iq=False, timings=None, p
         clutter = ClutterSource(plan.clutter, motion_model, rngs["clutter"], radar, raw_iq=raw_iq)
         timings.setdefault("clutter", 0.0)
 
+    # the waterline: the run's own wave field (the components that move the ship) at the points, None in a still sea
+    from ..clutter.spectrum import WaveField
+
+    waves = WaveField(motion_model.omega, motion_model.chi, motion_model.wave_coef, plan.track.course, plan.track.p0)
+    sigma_w = WATERLINE_SPREAD * waves.rms_elevation
+    if not sigma_w > 0:
+        waves = None
+
     def start(ci, series, s):
         """Poses, paths, culling and echo synthesis of the block at pulse ``s``."""
         sl = slice(s, min(npulses, s + step))
         tau0 = win.block_tau0(s // step, radar.fs)  # the gate of this block
         c0 = time.perf_counter()
         pos, vel, ref, vref, R, w = scatterer_states(plan.track, series, scat.positions, sl, angular=True)
-        block = PoseBlock(t[sl], pos, vel, ref, vref, R, w)
+        if waves is None:
+            block = PoseBlock(t[sl], pos, vel, ref, vref, R, w)
+        else:
+            block = PoseBlock(t[sl], pos, vel, ref, vref, R, w, wave_elevation=waves.elevation(
+                t[sl], pos[..., 0], pos[..., 1]), waterline_sigma=sigma_w, sea_surface=WaveSurface(waves, t[sl], sigma_w))
         paths = apply_rules(backend.paths(block), block, scat, radar.position, plan.sea)
         if paths.scatterer_doppler is not None:  # a mesh backend reports its scatterer set's Doppler itself
             dop = np.array(paths.scatterer_doppler, dtype=float)

@@ -1,0 +1,235 @@
+"""The waterline is where the sea is: wet/dry against the run's own wave field, a taper instead of on/off switching,
+PO facets clipped at the local surface, and the still sea unchanged (docs/models.md "Waterline")."""
+
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from shipsim import config
+from shipsim.backends import base
+from shipsim.pipeline import build
+from shipsim.pipeline import simulate as simulate_mod
+from shipsim.pipeline.run import run
+
+SS4 = "configs/paper_sea_state_4.yaml"
+
+
+def _points(folder):
+    """The test's own point set (CSV, body frame), independent of the ship model: a 39 m x 8.8 m hull with 52
+    isotropic points along both sides 0.15 and 0.45 m above the calm waterline and the four chine corners on it
+    (10 m^2 each, as the LCU's ramp and chine features), 14 sheer-line points at 2.4 m (1 m^2) and a mast top at
+    10.4 m (1 m^2)."""
+    rows = [(x, y, z, 10.0) for x in np.arange(-18.0, 18.1, 3.0) for y in (-4.4, 4.4) for z in (0.15, 0.45)]
+    rows += [(x, y, 0.0, 10.0) for x in (-19.5, 19.5) for y in (-4.4, 4.4)]
+    rows += [(x, y, 2.4, 1.0) for x in np.arange(-18.0, 18.1, 6.0) for y in (-4.4, 4.4)]
+    rows += [(-12.0, -2.0, 10.4, 1.0)]
+    path = folder / "waterline_points.csv"
+    (folder / "under_water.csv").write_text("x_m,y_m,z_m,rcs_m2\n0,0,-50,1\n")  # the noise-only run
+    path.write_text("x_m,y_m,z_m,rcs_m2\n" + "".join(f"{x:g},{y:g},{z:g},{r:g}\n" for x, y, z, r in rows))
+    return path
+
+
+@pytest.fixture(scope="module")
+def points(tmp_path_factory):
+    return _points(tmp_path_factory.mktemp("waterline"))
+
+
+def _cfg(points, path=SS4, **sea):
+    d = yaml.safe_load(open(path))
+    d["cases"] = d["cases"][:1]  # 'all': heave, roll, pitch, yaw
+    d["ship"]["scatterers"] = str(points)
+    if sea:
+        d["sea"].pop("sea_state", None)
+        d["sea"].update(sea)
+    return config.validate(d)
+
+
+def _today_point_rules(paths, block, scatterers, radar_position, sea=None):
+    """The rule before the waterline followed the sea (git 11885d0, shipsim/backends/base.py _point_rules): the aspect
+    lobe, then every point below the calm plane z = 0 switched off."""
+    rp = np.asarray(radar_position, float)
+    idx = np.asarray(paths.scatterer)
+    if scatterers.aspect_dependent:
+        vin = rp if paths.source_in is None else paths.source_in
+        vout = rp if paths.source_out is None else paths.source_out
+        paths.gain = paths.gain * scatterers.aspect_factor(block.rotation, block.positions[:, idx, :], vin, vout, idx)
+    below = block.positions[:, :, 2][:, idx] < 0.0
+    if below.any():
+        paths.gain = np.where(below, 0.0, paths.gain)
+    paths.doppler = np.where(paths.gain != 0, paths.doppler, np.nan)
+    return paths
+
+
+def streak_frames(spectrogram, noise, rise_db=6.0):
+    """Frames of a full-band streak [T] bool, and each frame's rise [dB]: the median over all Doppler bins of the
+    frame's power (its floor) above the floor of the same frame of ``noise`` (the run's own receiver noise alone:
+    the same seed with no point above the water) by more than ``rise_db``. A switch of a point's amplitude inside
+    a frame spreads over every Doppler bin and lifts the whole column; the micro-Doppler ridge occupies a minority
+    of the bins and does not move the median."""
+    floor = np.median(10 * np.log10(np.asarray(spectrogram.power, float)), axis=0)
+    ref = np.median(10 * np.log10(np.asarray(noise.power, float)), axis=0)
+    return floor - ref > rise_db, floor - ref
+
+
+# -- the taper ----------------------------------------------------------------------------------------------------
+def test_waterline_factor_is_the_gaussian_probability_of_being_dry():
+    s = 0.12
+    h = np.array([-9 * s, -s, 0.0, s, 2 * s, 10.0])
+    ref = [0.0] + [0.5 * math.erfc(-x / (s * math.sqrt(2))) for x in h[1:]]  # Phi(h / sigma), from math
+    np.testing.assert_allclose(base.waterline_factor(h, s), ref, rtol=1e-14, atol=0)
+    assert abs(base.waterline_factor(np.array([s]), s)[0] - 0.8413447460685429) < 1e-12
+    # a still sea: the hard rule, exactly 1.0 above (bit-for-bit products) and 0 below
+    np.testing.assert_array_equal(base.waterline_factor(np.array([-1e-9, 0.0, 3.0]), 0.0), [0.0, 1.0, 1.0])
+
+
+def test_wave_elevation_is_the_sea_that_moves_the_ship(points):
+    """WaveField.elevation at the mean-track reference point (earth frame, wave frequencies) equals the elevation the
+    motion synthesis gives there (ship frame, encounter frequencies): one wave field, two independent evaluations."""
+    from shipsim.clutter.spectrum import WaveField
+
+    plan = build.plan(_cfg(points))
+    model = build.build_motion(plan, build.streams(plan.seed)["motion"])
+    t = plan.t[::50]
+    series = model.synthesize(t, with_elevation=True)
+    ref = plan.track.mean_position(t)
+    wf = WaveField(model.omega, model.chi, model.wave_coef, plan.track.course, plan.track.p0)
+    z = wf.elevation(t, ref[:, :1], ref[:, 1:2])[:, 0]
+    assert np.std(series.elevation) > 0.3  # sea state 4: Hs 1.88 m, rms 0.47 m
+    np.testing.assert_allclose(z, series.elevation, atol=1e-9 * np.abs(series.elevation).max())
+    assert abs(wf.rms_elevation - 1.88 / 4) < 0.05  # sqrt(sum |c|^2 / 2) = Hs / 4
+
+
+# -- the spectrogram ----------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def ss4_runs(points):
+    cfg = _cfg(points)
+    with pytest.warns(UserWarning, match="below the waterline"):  # the point is meant to be under water
+        noise = run(_cfg(points.parent / "under_water.csv"))
+    new = run(cfg)
+    mp = pytest.MonkeyPatch()
+    mp.setattr(simulate_mod, "WATERLINE_SPREAD", 0.0)  # no wave field reaches the rules: ...
+    mp.setattr(base, "_point_rules", _today_point_rules)  # ... and today's hard rule at z = 0
+    try:
+        old = run(cfg)
+    finally:
+        mp.undo()
+    return new, old, noise
+
+
+def test_no_full_band_streaks_in_the_sea_state_4_spectrogram(ss4_runs):
+    new, old, noise = ss4_runs
+    s_old, rise_old = streak_frames(old.cases[0].spectrogram, noise.cases[0].spectrogram)
+    s_new, rise_new = streak_frames(new.cases[0].spectrogram, noise.cases[0].spectrogram)
+    # the criterion fails on the hard rule at z = 0: 503 of 610 frames, columns lifted 11 dB (median) to 18 dB
+    assert s_old.sum() >= 200 and rise_old.max() > 12.0, (s_old.sum(), rise_old.max())
+    # following the sea with the taper: no streak, every frame's floor within 3 dB of the noise (found: 1.0 dB)
+    assert s_new.sum() == 0 and rise_new.max() < 3.0, (s_new.sum(), rise_new.max())
+    # the ship itself is unchanged: the same micro-Doppler ridge power (within 1 dB)
+    p_new, p_old = new.cases[0].spectrogram.power, old.cases[0].spectrogram.power
+    assert abs(10 * np.log10(p_new.max() / p_old.max())) < 1.0
+
+
+def test_no_point_switches_on_or_off_between_pulses(points):
+    """The points' wetness follows the local surface continuously: the largest pulse-to-pulse change of any
+    point's waterline factor is small, where the calm-plane rule switches points fully on and off."""
+    from shipsim.clutter.spectrum import WaveField
+    from shipsim.ship.kinematics import scatterer_states
+
+    plan = build.plan(_cfg(points))
+    model = build.build_motion(plan, build.streams(plan.seed)["motion"]).with_dofs(plan.cases[0].dofs)
+    series = model.synthesize(plan.t)
+    pos, *_ = scatterer_states(plan.track, series, plan.scatterers.positions)
+    wf = WaveField(model.omega, model.chi, model.wave_coef, plan.track.course, plan.track.p0)
+    zeta = wf.elevation(plan.t, pos[..., 0], pos[..., 1])
+    hard = (pos[..., 2] >= 0).astype(int)
+    switches = int(np.abs(np.diff(hard, axis=0)).sum())
+    assert switches >= 20  # the calm-plane rule: dozens of full on/off switches in 10 s
+    f = base.waterline_factor(pos[..., 2] - zeta, base.WATERLINE_SPREAD * wf.rms_elevation)
+    assert np.abs(np.diff(f, axis=0)).max() < 0.05
+    assert f.min() == 0.0 and f.max() == 1.0  # points do go under and come out
+
+
+# -- the still sea --------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("own_points", [True, False])
+def test_a_still_sea_gives_todays_result_bit_for_bit(monkeypatch, points, own_points):
+    cfg = _cfg(points, hs_m=0.0) if own_points else config.validate(
+        {**yaml.safe_load(open(SS4)), "sea": {"hs_m": 0.0, "heading_deg": 45}})  # the ship's own points too
+    plan = build.plan(cfg)
+    model = build.build_motion(plan, build.streams(plan.seed)["motion"])
+    assert not np.any(model.wave_coef)  # Hs = 0: no wave, no wave field reaches the backends
+    new = run(cfg)
+    monkeypatch.setattr(base, "_point_rules", _today_point_rules)
+    old = run(cfg)
+    for a, b in zip(new.cases, old.cases):
+        assert a.echo.tobytes() == b.echo.tobytes()
+        assert np.array_equal(a.doppler, b.doppler, equal_nan=True)
+
+
+# -- PO facets clipped at the surface ---------------------------------------------------------------------------
+def _fine_reference(q, v, h, levels=6):
+    """\\int exp(j q.(r - c)) dS over the part of triangle v [3, 3] where the linear height h [3] > 0, c the
+    triangle's centroid: midpoint subdivision into 4^levels triangles, each kept when its centroid is above, each
+    integrated exactly (shipsim.em.po.triangle_integral, referenced to c)."""
+    from shipsim.em.po import triangle_integral
+
+    c = v.mean(axis=0)
+    tris = [(v, h)]
+    for _ in range(levels):
+        nxt = []
+        for tv, th in tris:
+            m = 0.5 * (tv[[0, 1, 2]] + tv[[1, 2, 0]])
+            mh = 0.5 * (th[[0, 1, 2]] + th[[1, 2, 0]])
+            for a, b, cc in ((0, 0, 2), (1, 1, 0), (2, 2, 1)):
+                nxt.append((np.array([tv[a], m[b], m[cc]]), np.array([th[a], mh[b], mh[cc]])))
+            nxt.append((m, mh))
+        tris = nxt
+    keep = [tv for tv, th in tris if th.mean() > 0]
+    if not keep:
+        return 0j
+    tv = np.array(keep)
+    vals = triangle_integral(q[None, :], tv)  # referenced to each small centroid: shift to c
+    cen = tv.mean(axis=1)
+    return complex(np.sum(vals * np.exp(1j * (cen - c) @ q)))
+
+
+@pytest.mark.parametrize("h", [(0.7, -0.4, -0.9), (0.5, 0.2, -0.6), (1.0, 2.0, 0.5), (-0.1, -0.2, -0.3),
+                               (0.0, 0.0, -1.0), (0.3, -0.3, 0.0)])
+def test_clipped_facet_integral_against_a_fine_subdivision(h):
+    from shipsim.backends.po import clipped_tri_integral
+    from shipsim.em.po import tri_integral
+
+    v = np.array([[0.0, 0.0, 0.0], [1.2, 0.1, 0.0], [0.3, 0.9, 0.2]])
+    h = np.array(h)
+    c = v.mean(axis=0)
+    area = 0.5 * np.linalg.norm(np.cross(v[1] - v[0], v[2] - v[0]))
+    for q in (np.zeros(3), np.array([3.0, -2.0, 1.0]), np.array([20.0, 11.0, -5.0])):
+        ph = (v - c) @ q
+        got = clipped_tri_integral(ph[0], ph[1], ph[2], h[0], h[1], h[2], area)
+        ref = _fine_reference(q, v, h)
+        # the subdivision's staircase error (halves with each level): 1e-4 of the area, 8e-3 where the cut runs
+        # through a vertex along the subdivision's own edges; a wrong piece would be off by > 5 % of the area
+        tol = 1e-2 if np.any(h == 0) else 1.5e-3
+        assert abs(got - ref) <= tol * area, (h, q, got, ref)
+        if np.all(h > 0):
+            assert got == tri_integral(ph[0], ph[1], ph[2], area)  # fully dry: today's facet, exactly
+    # q = 0: the emerged area, analytic (one vertex above: t_b t_c of the triangle)
+    if np.sum(h > 0) == 1 and h[0] > 0:
+        tb, tc = h[0] / (h[0] - h[1]), h[0] / (h[0] - h[2])
+        assert abs(clipped_tri_integral(0.0, 0.0, 0.0, *h, area) - area * tb * tc) < 1e-15
+
+
+def test_clipped_facet_emerges_continuously():
+    """A facet rising through the surface: its integral changes continuously with the water level (no switch)."""
+    from shipsim.backends.po import clipped_tri_integral
+
+    v = np.array([[0.0, 0.0, -0.5], [1.0, 0.0, 0.3], [0.2, 0.0, 0.6]])
+    c = v.mean(axis=0)
+    area = 0.5 * np.linalg.norm(np.cross(v[1] - v[0], v[2] - v[0]))
+    q = np.array([0.0, 0.0, 40.0])
+    ph = (v - c) @ q
+    levels = np.linspace(-0.7, 0.8, 3001)
+    vals = np.array([clipped_tri_integral(*ph, *(v[:, 2] - z), area) for z in levels])
+    assert abs(vals[0] - clipped_tri_integral(*ph, 1.0, 1.0, 1.0, area)) < 1e-15 and vals[-1] == 0
+    assert np.abs(np.diff(vals)).max() < 2e-3 * area
