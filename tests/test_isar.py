@@ -476,3 +476,20 @@ def test_bench_isar_times_every_stage():
     rows = bench_isar(quick=True)
     assert len(rows) == 12 and all(r[2] > 0 and math.isfinite(r[2]) for r in rows)
     assert rows[-1][0].startswith("isar image")
+
+
+def test_po_runs_at_300_mhz():
+    """The PO backend at 300 MHz (facets subdivided to c / (4 B) = 0.25 m): a few pulses run, with the ship's echo
+    where the track puts it (its speed is the PO performance issue's)."""
+    from shipsim import config
+    from shipsim.pipeline.run import run
+
+    cfg = config.validate({**SCENARIO, "backend": "po", "duration_s": 0.012, "radar": {
+        **SCENARIO["radar"], "prf_hz": 500.0}})
+    res = run(cfg)
+    e = res.cases[0].echo
+    assert e.shape[0] == 6 and np.all(np.isfinite(e))
+    prof = np.abs(e).sum(axis=0)
+    k = int(np.argmax(prof))
+    mean_range = np.linalg.norm(res.plan.track.mean_position(res.t[:1])[0] - np.asarray(res.radar.position))
+    assert abs(res.ranges[k] - mean_range) < 25.0  # within the ship's half length of its reference point
