@@ -144,13 +144,23 @@ _GEOMETRY = {}
 
 
 def _plate_geometry(vertices, faces, sample=SAMPLE_M):
-    """The wavelength-free part of :func:`plate_features` (cached per mesh in the process): the clipped, merged
-    mesh and, per plate, its faces, normals and the slant-height profile h(x) of its lit part [m]."""
+    """The wavelength-free part of :func:`plate_features`: the clipped, merged mesh and, per plate, its faces,
+    normals and the slant-height profile h(x) of its lit part [m]. Costly (a ray test of every sample against the
+    whole mesh: seconds for the LCU), so it is kept per mesh in the process and on disk (:mod:`shipsim.cache`,
+    namespace ``hull_plates``: keyed by the mesh's bytes, ``sample`` and the code of this module and of
+    :mod:`shipsim.ship.meshops`; verified on read)."""
     import hashlib
 
-    key = hashlib.sha256(np.ascontiguousarray(vertices, "<f8").tobytes()
-                         + np.ascontiguousarray(faces, "<i8").tobytes() + repr(sample).encode()).hexdigest()
+    from .. import cache
+
+    mesh_hash = hashlib.sha256(np.ascontiguousarray(vertices, "<f8").tobytes()
+                               + np.ascontiguousarray(faces, "<i8").tobytes()).hexdigest()
+    key = cache.key_of({"mesh": mesh_hash, "sample": repr(sample), "code": _code()})
     if key in _GEOMETRY:
+        return _GEOMETRY[key]
+    hit = cache.load("hull_plates", key)
+    if hit is not None:
+        _GEOMETRY[key] = _unpack(hit)
         return _GEOMETRY[key]
     v, f = clip_mesh(vertices, faces, normal=(0.0, 0.0, -1.0), offset=0.0)  # keep z >= 0
     v, f = _merge_vertices(v, f, tol=1e-6)
@@ -171,7 +181,50 @@ def _plate_geometry(vertices, faces, sample=SAMPLE_M):
         h = np.bincount(bins, weights=wts[lit]) / sample  # slant height of the lit part per strip
         out.append({"faces": g, "normal": nm, "horizontal_normal": nh, "h": h, "lit_area": float(np.sum(wts[lit]))})
     _GEOMETRY[key] = (out, (v, f), n)
+    cache.store("hull_plates", key, _pack(_GEOMETRY[key]))
     return _GEOMETRY[key]
+
+
+_CODE = None
+
+
+def _code():
+    """SHA-256 of this module's and meshops' code (the plates' cache key)."""
+    global _CODE
+    if _CODE is None:
+        from pathlib import Path
+
+        from .. import cache
+
+        here = Path(__file__).parent
+        _CODE = cache.code_digest(here / "points.py", here / "meshops.py")
+    return _CODE
+
+
+def _pack(geometry):
+    """The plates, clipped mesh and face normals as flat arrays (for :mod:`shipsim.cache`)."""
+    plates, (v, f), n = geometry
+    faces = [np.asarray(p["faces"], np.int64) for p in plates]
+    hs = [np.asarray(p["h"], float) for p in plates]
+    return {"vertices": v, "faces": f, "face_normals": n,
+            "plate_faces": np.concatenate(faces) if faces else np.zeros(0, np.int64),
+            "plate_face_counts": np.array([len(a) for a in faces], np.int64),
+            "plate_h": np.concatenate(hs) if hs else np.zeros(0),
+            "plate_h_counts": np.array([len(a) for a in hs], np.int64),
+            "plate_normal": np.array([p["normal"] for p in plates]).reshape(-1, 3),
+            "plate_horizontal_normal": np.array([p["horizontal_normal"] for p in plates]).reshape(-1, 3),
+            "plate_lit_area": np.array([p["lit_area"] for p in plates], float)}
+
+
+def _unpack(a):
+    """:func:`_pack`'s inverse."""
+    fo = np.concatenate([[0], np.cumsum(a["plate_face_counts"])])
+    ho = np.concatenate([[0], np.cumsum(a["plate_h_counts"])])
+    plates = [{"faces": np.array(a["plate_faces"][fo[i]:fo[i + 1]]), "normal": np.array(a["plate_normal"][i]),
+               "horizontal_normal": np.array(a["plate_horizontal_normal"][i]),
+               "h": np.array(a["plate_h"][ho[i]:ho[i + 1]]), "lit_area": float(a["plate_lit_area"][i])}
+              for i in range(len(a["plate_lit_area"]))]
+    return plates, (np.array(a["vertices"]), np.array(a["faces"])), np.array(a["face_normals"])
 
 
 def plate_features(vertices, faces, wavelength, grazing_rad=0.0, sample=SAMPLE_M):
