@@ -233,3 +233,64 @@ def test_clipped_facet_emerges_continuously():
     vals = np.array([clipped_tri_integral(*ph, *(v[:, 2] - z), area) for z in levels])
     assert abs(vals[0] - clipped_tri_integral(*ph, 1.0, 1.0, 1.0, area)) < 1e-15 and vals[-1] == 0
     assert np.abs(np.diff(vals)).max() < 2e-3 * area
+
+
+class _FlatSea:
+    """A sea surface at a constant level [m] (the PoseBlock's ``sea_surface`` interface)."""
+
+    def __init__(self, level):
+        self.level = level
+
+    def elevation(self, x, y):
+        return np.full(np.shape(x), float(self.level))
+
+
+def test_po_plate_through_the_waterline_scatters_with_its_emerged_area(tmp_path):
+    """A 1 m x 1 m plate from z = -0.5 to +0.5 m, broadside, under a sea at level c: the PO backend's RCS is
+    4 pi A^2 / lambda^2 with A = (0.5 - c) m^2 the emerged area (within 0.1 dB), and it follows c continuously,
+    where the centroid test of a still sea can only count whole facets."""
+    from test_po import _block, _context, _mitsuba_ok, _rcs_of, box
+
+    if not _mitsuba_ok():
+        pytest.skip("Mitsuba (the rt extra) not installed")
+
+    from shipsim.backends.po import PoBackend
+
+    R0 = 5000.0
+    mesh = box((-0.005, -0.5, -0.5), (0.005, 0.5, 0.5))
+    ctx, radar = _context(tmp_path, mesh, height=1.0, max_facet_m=0.3)
+    be = PoBackend(ctx)
+    rng = math.dist((R0, 0, 0.0), radar.position)
+    unit = 4 * math.pi / radar.wavelength**2
+    sig = {}
+    for c in (-0.25, 0.0, 0.1, 0.101, 0.25):
+        b = _block([R0, 0, 0])
+        b = base.PoseBlock(b.t, b.positions, b.velocities, b.reference, b.reference_velocity, b.rotation,
+                           b.angular_velocity, wave_elevation=np.full(b.positions.shape[:2], c), waterline_sigma=0.1,
+                           sea_surface=_FlatSea(c))
+        sig[c] = _rcs_of(be.paths(b), radar, rng, rng)
+        area = 0.5 - c
+        assert abs(10 * np.log10(sig[c] / (unit * area**2))) < 0.1, (c, sig[c] / unit)
+    assert 0 < sig[0.1] / sig[0.101] - 1 < 0.01  # 1 mm of water: 0.5 % of the RCS, not a facet's step
+
+
+def test_wave_elevation_is_bit_identical_whatever_the_thread_count(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    code = ("import numpy as np, hashlib\n"
+            "from shipsim.clutter.spectrum import WaveField\n"
+            "r = np.random.default_rng(3)\n"
+            "w = WaveField(r.uniform(0.3, 3, 200), r.uniform(-1, 1, 200), r.normal(size=200) + 1j * r.normal(size=200),"
+            " 0.7, (5000.0, 10.0, 0.0))\n"
+            "t = np.arange(997) / 500.0\n"
+            "z = w.elevation(t, 5000 + r.normal(size=(997, 37)) * 20, r.normal(size=(997, 37)) * 5)\n"
+            "print(hashlib.sha256(z.tobytes()).hexdigest())\n")
+    out = []
+    for n in ("1", "2"):
+        env = {**os.environ, "NUMBA_NUM_THREADS": n}
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        out.append(r.stdout.strip())
+    assert out[0] == out[1] and len(out[0]) == 64
