@@ -129,8 +129,9 @@ def _spec_panel(ax, ds, k, title, dyn_db=40.0, legend=True, xlabel=True):
     dop = ds["doppler_analytic"][k, ::step].values.astype(float)
     t = ds["slow_time"].values[::step]
     if dop.size and np.isfinite(dop).any():
-        with np.errstate(invalid="ignore"):
-            spread = np.nan_to_num(np.nanstd(dop, axis=0))
+        seen = np.isfinite(dop).any(axis=0)  # a point never visible has no spread (0), and no nanstd warning
+        spread = np.zeros(dop.shape[1])
+        spread[seen] = np.nanstd(dop[:, seen], axis=0)
         for n, j in enumerate(np.argsort(spread)[-3:]):
             ax.plot(t, dop[:, j], "w-", lw=0.5, alpha=0.8,
                     label="analytic micro-Doppler, 3 points of largest spread" if n == 0 else None)
