@@ -103,7 +103,7 @@ def test_s175_natural_periods_quick(hull):
     # the LCU's radii on this hull (what `shipsim rao --mesh` gave every hull): the pitch period far off
     lcu = hydrostatics(wv, wf, rho=RHO, g=G_RE1, mass=MASS, kg=KG, radii=(3.52, 9.75, 9.75))
     t_lcu = 2 * math.pi / solve.natural_frequency(bem, lcu, "pitch")
-    assert abs(t_lcu / PERIODS["pitch"] - 1) > 0.15
+    assert abs(t_lcu / PERIODS["pitch"] - 1) > 0.35  # 4.09 s: -42 %
 
 
 @pytest.fixture(scope="module")
