@@ -1,0 +1,194 @@
+"""ISAR images of the LCU 1610 in sea states 3 and 4 at broadside and bow-quartering aspects: data-driven motion
+compensation against the ideal, the contrast gain of autofocus, and the ship's length from the image against its
+true length over aspect. ``python -m studies.isar [--quick]`` writes docs/results_isar.md and its figures
+(included in docs/results.md by ``python -m studies.results``).
+
+The ship is the default LCU 1610 (its hull and the points derived from it, free-space backend), the radar an X-band
+9.4 GHz, 300 MHz LFM (0.5 m; 0.72 m with the hann taper) at PRF 500 Hz, 5 km away and 20 m up; the ship at 5 kn
+with bow seas from starboard (heading 45 deg). Each record is run once; every compensation is applied to the same
+echoes (:func:`shipsim.isar.product.isar_case`).
+
+Length from the image: the range profile (the image summed over Doppler) spans, above -20 dB of its peak, R_ext =
+L |cos a| + B |sin a| for a box of length L and beam B seen at aspect a (the angle between the bow and the line of
+sight, known from the track); the estimate is L_est = (R_ext - B |sin a|) / |cos a| with the beam B = 8.8 m of the
+class, which needs |cos a| well above 0 (near broadside the length lies across the line of sight and only the
+cross-range axis holds it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+
+HEADER = "## ISAR images of the landing craft"
+LENGTH = 41.1  # [m] LOA of the LCU 1610
+BEAM = 8.8
+COMPENSATIONS = {"ideal (truth)": ("ideal", "ideal"), "correlation + PGA": ("correlation", "pga"),
+                 "correlation + dominant scatterer": ("correlation", "dominant"),
+                 "min. entropy + min. entropy": ("entropy", "min_entropy")}
+
+
+def scenario(sea_state, course_deg, duration, seed=1):
+    from shipsim import config
+
+    return config.validate({
+        "name": f"isar_ss{sea_state}_course{course_deg:g}", "seed": seed, "duration_s": duration,
+        "backend": "free_space", "sea": {"sea_state": sea_state, "spectrum": "ittc", "heading_deg": 45},
+        "ship": {"speed_kn": 5}, "geometry": {"range_m": 5000, "course_deg": course_deg},
+        "radar": {"bandwidth_hz": 3.0e8, "sampling_rate_hz": 3.6e8, "carrier_hz": 9.4e9, "noise": True,
+                  "prf_hz": 500.0},
+        "outputs": {"figures": False, "range_doppler": False},
+        "cases": [{"name": "all", "dofs": ["surge", "sway", "heave", "roll", "pitch", "yaw"]}],
+        "isar": {"enabled": True, "selection": "motion", "window_s": 1.0, "min_window_s": 0.5,
+                 "max_window_s": 2.0, "range_alignment": "ideal", "autofocus": "ideal"}})
+
+
+def _isar(plan, res, spec):
+    from shipsim.isar.product import isar_case
+
+    c = res.cases[0]
+    series = _series(plan, c)
+    return isar_case(spec, c.echo, plan.t, plan.radar.prf, plan.radar.wavelength, plan.window.spacing,
+                     float(plan.window.ranges[0]), plan.window.offsets(plan.num_pulses, plan.block_pulses),
+                     plan.reference.two_way_length, plan.switches.motion_compensation, plan.track, series,
+                     plan.scatterers.positions, plan.radar.position)
+
+
+def _series(plan, c):
+    from shipsim.motion.synthesis import MotionSeries
+
+    return MotionSeries(plan.t, c.motion, c.motion_rate, np.zeros_like(c.motion), tuple(c.dofs))
+
+
+def length_from_image(image, ranges, aspect, below_db=20.0, beam=BEAM):
+    """(range extent [m], length estimate [m]) of an ISAR image [F, K] (module docstring)."""
+    prof = np.asarray(image, float).sum(axis=0)
+    above = np.flatnonzero(prof >= prof.max() * 10 ** (-below_db / 10))
+    ext = float(ranges[above.max()] - ranges[above.min()] + (ranges[1] - ranges[0]))
+    ca, sa = abs(math.cos(aspect)), abs(math.sin(aspect))
+    return ext, (ext - beam * sa) / ca if ca > 0.05 else math.nan
+
+
+def run(out, quick=False):
+    """Run the study; write the figures and return the markdown section."""
+    from shipsim.isar.plots import _draw_image
+    from shipsim.isar.product import result_arrays
+    from shipsim.isar.truth import VIEW_TYPES
+    from shipsim.pipeline import build
+    from shipsim.pipeline.run import run as run_plan
+    from shipsim.plotting import new_figure, save_figure
+
+    out = Path(out)
+    duration = 6.0 if quick else 20.0
+    rows, panels = [], []
+    for ss in (3, 4):
+        for course, label in ((90.0, "broadside (aspect 90 deg)"), (135.0, "bow-quartering (aspect 45 deg)")):
+            plan = build.plan(scenario(ss, course, duration))
+            res = run_plan(None, plan=plan)
+            aspect = math.radians(180.0 - course)
+            for name, (al, af) in COMPENSATIONS.items():
+                if quick and af == "min_entropy":
+                    continue
+                o = _isar(plan, res, dataclasses.replace(plan.isar, range_alignment=al, autofocus=af))
+                ext, est = length_from_image(o["image"][0], o["range"], aspect)
+                rows.append(dict(ss=ss, aspect=label, comp=name, start=o["start_s"][0], length=o["length_s"][0],
+                                 view=VIEW_TYPES[int(o["view"][0])], om=o["omega_eff_truth"][0],
+                                 om_data=o["omega_eff_data"][0], ic0=o["contrast_unfocused"][0],
+                                 ic=o["contrast"][0], h=o["entropy"][0], ext=ext, est=est))
+                if name == "ideal (truth)":  # the window of maximum contrast, for comparison
+                    m = _isar(plan, res, dataclasses.replace(plan.isar, selection="max_contrast", min_pulses=250,
+                                                               max_pulses=1000))
+                    rows[-1].update(mc_start=m["start_s"][0], mc_length=m["length_s"][0],
+                                    mc_om=m["omega_eff_truth"][0], mc_ic=m["contrast"][0])
+                if name in ("ideal (truth)", "correlation + PGA"):
+                    panels.append((f"SS{ss}, {label.split(' (')[0]}, {name}", result_arrays([o], plan.radar.wavelength)))
+    # the length over aspect (sea state 4, the motion rule's window)
+    lengths = []
+    for aspect_deg in ((25, 65) if quick else (5, 25, 45, 65, 85)):
+        plan = build.plan(scenario(4, 180.0 - aspect_deg, duration))
+        res = run_plan(None, plan=plan)
+        for name, (al, af) in (("ideal (truth)", ("ideal", "ideal")), ("correlation + PGA", ("correlation", "pga"))):
+            o = _isar(plan, res, dataclasses.replace(plan.isar, range_alignment=al, autofocus=af))
+            ext, est = length_from_image(o["image"][0], o["range"], math.radians(aspect_deg))
+            lengths.append(dict(aspect=aspect_deg, comp=name, ext=ext, est=est))
+    fig = new_figure((12.0, 2.9 * math.ceil(len(panels) / 4)))
+    for i, (title, (coords, data)) in enumerate(panels):
+        ax = fig.add_subplot(math.ceil(len(panels) / 4), 4, i + 1)
+        _draw_image(ax, data, coords, 0, 0, 35.0, labels=False)
+        ax.set_title(title, fontsize=7)
+        ax.tick_params(labelsize=6)
+    fig.suptitle("ISAR images (range from the mean track [m] across, cross-range [m, truth scale] up; red: the "
+                 "scatterers' predicted positions)", fontsize=8)
+    fig.tight_layout()
+    path = out / "figures" / "isar_lcu1610.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    save_figure(fig, path, overwrite=True)
+    lines = [HEADER, "",
+             "Generated by `python -m studies.isar` (shipsim.isar, docs/isar.md): the default LCU 1610 (its hull's "
+             f"points, free space), X-band 9.4 GHz, 300 MHz (0.5 m), PRF 500 Hz, {duration:g} s records with thermal "
+             "noise, 5 km, 5 kn, bow seas from starboard, seed 1. Each record is imaged once per compensation, all "
+             "in the same 1 s window, the one where the truth's effective rotation is largest and steady "
+             "(selection: motion), so the contrasts compare. *IC0 -> IC*: contrast before and after autofocus "
+             "(after range alignment; the ideal applies the true phase in both); *view*: from the truth's "
+             "image-plane normal.", "",
+             "| sea state | aspect | compensation | window [s] | view | Omega_eff truth / data [rad/s] | IC0 -> IC | "
+             "entropy [nats] | range extent [m] | length est. [m] |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['ss']} | {r['aspect']} | {r['comp']} | {r['start']:.2f} + {r['length']:.2f} | "
+                     f"{r['view']} | {r['om']:.4f} / {r['om_data']:.4f} | {r['ic0']:.1f} -> {r['ic']:.1f} | "
+                     f"{r['h']:.2f} | {r['ext']:.1f} | {r['est']:.1f} |")
+    lines += ["", "The window of maximum contrast (0.5-2 s, Martorella and Berizzi 2005; ideal compensation) against "
+                  "the motion rule's:", "", "| sea state | aspect | motion rule: window [s], Omega_eff [rad/s], IC | "
+                  "max. contrast: window [s], Omega_eff [rad/s], IC |", "|---|---|---|---|"]
+    for r in rows:
+        if "mc_start" in r:
+            lines.append(f"| {r['ss']} | {r['aspect']} | {r['start']:.2f} + {r['length']:.2f}, {r['om']:.4f}, "
+                         f"{r['ic']:.1f} | {r['mc_start']:.2f} + {r['mc_length']:.2f}, {r['mc_om']:.4f}, "
+                         f"{r['mc_ic']:.1f} |")
+    lines += ["", "Maximum contrast prefers windows where the rotation nearly stalls (every scatterer in a few "
+                  "Doppler cells: a sharp but unresolved image); the motion rule picks the resolved ones."]
+    gains = [r["ic"] / r["ic0"] for r in rows if r["comp"] != "ideal (truth)"]
+    ideal = {(r["ss"], r["aspect"]): r["ic"] for r in rows if r["comp"] == "ideal (truth)"}
+    rel = [r["ic"] / ideal[(r["ss"], r["aspect"])] for r in rows if r["comp"] != "ideal (truth)"]
+    lines += ["", f"Autofocus changes the contrast by {min(gains):.2f}x to {max(gains):.2f}x (median "
+                  f"{float(np.median(gains)):.2f}x: over a 1 s window the residual translation after the mean "
+                  "track is nearly a linear phase, a Doppler shift that leaves the contrast as it is, and the "
+                  "dominant-scatterer method defocuses where no one scatterer dominates its range cell); the "
+                  "data-driven images reach {min(rel):.2f} to {max(rel):.2f} "
+                  "of the contrast of the truth's compensation in the same window (above 1 where the autofocus also "
+                  "takes out part of the scatterers' own rotational chirp, which the truth leaves in).", "",
+              f"![ISAR images]({path.relative_to(out).as_posix()})", "",
+              f"### The ship's length from the image (sea state 4; true length {LENGTH} m)", "",
+              "L_est = (R_ext - B |sin a|) / |cos a| with R_ext the range profile's extent above -20 dB, a the "
+              f"aspect (from the track) and B = {BEAM} m (the class's beam).", "",
+              "| aspect [deg] | compensation | range extent [m] | length est. [m] | error |", "|---|---|---|---|---|"]
+    for r in lengths:
+        err = (r["est"] - LENGTH) / LENGTH
+        lines.append(f"| {r['aspect']} | {r['comp']} | {r['ext']:.1f} | {r['est']:.1f} | {100 * err:+.0f} % |")
+    ok = [abs(r["est"] - LENGTH) / LENGTH <= 0.10 for r in lengths if np.isfinite(r["est"])]
+    lines += ["", f"Within 10 %: {sum(ok)} of {len(lengths)} estimates. Near broadside (85 deg) |cos a| is 0.09, "
+                  "so a range-only estimate divides the profile's edge uncertainty (a cell, plus the -20 dB "
+                  "threshold on the bow ramp's and stern gate's lobes) by 0.09: the length there is on the "
+                  "cross-range axis, which only a yaw-driven (top) view holds.", ""]
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m studies.isar", description=__doc__.splitlines()[0])
+    p.add_argument("--out", default="docs")
+    p.add_argument("--quick", action="store_true")
+    a = p.parse_args(argv)
+    text = run(a.out, a.quick)
+    path = Path(a.out) / "results_isar.md"
+    path.write_text(text + "\n")
+    print(text)
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
