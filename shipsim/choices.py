@@ -59,7 +59,7 @@ IsarAutofocus = Literal["dominant", "pga", "min_entropy", "ideal", "none"]
 #: ISAR imaging-time selection (shipsim.isar.selection)
 IsarSelection = Literal["max_contrast", "motion", "fixed", "sequence"]
 #: products a sweep keeps per member (shipsim.sweep)
-SweepProduct = Literal["metrics", "spectrogram", "echo"]
+SweepProduct = Literal["metrics", "spectrogram", "echo", "isar"]
 #: sweep executors
 SweepExecutor = Literal["auto", "serial", "local"]
 

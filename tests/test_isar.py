@@ -493,3 +493,44 @@ def test_po_runs_at_300_mhz():
     k = int(np.argmax(prof))
     mean_range = np.linalg.norm(res.plan.track.mean_position(res.t[:1])[0] - np.asarray(res.radar.position))
     assert abs(res.ranges[k] - mean_range) < 25.0  # within the ship's half length of its reference point
+
+
+def test_a_sweep_keeps_one_isar_image_per_case_with_its_labels(tmp_path):
+    pytest.importorskip("zarr")
+    import yaml
+
+    from shipsim.sweep import engine, spec, store
+
+    base = {k: v for k, v in SCENARIO.items() if k != "name"}
+    base.update(duration_s=2.0, isar={"enabled": True, "selection": "fixed", "window_s": 1.0,
+                                      "range_alignment": "ideal", "autofocus": "ideal"})
+    sweep = {"name": "isar_sweep", "base": base, "grid": {"geometry.course_deg": [60, 135]}, "seeds": 1,
+             "products": ["metrics", "isar"], "executor": "serial"}
+    f = tmp_path / "s.yaml"
+    f.write_text(yaml.safe_dump(sweep))
+    path = tmp_path / "s.zarr"
+    summ = engine.run_sweep(spec.load(f), path, log=lambda s: None)
+    assert summ["done"] == 2 and not summ["failed"]
+    ds = store.open_dataset(path)
+    assert ds["isar_image"].dims[-3:] == ("case", "isar_doppler", "isar_range")
+    assert ds["isar_range"].attrs["units"] == "m" and ds["isar_doppler"].attrs["units"] == "Hz"
+    lab = list(ds["isar_label"].values)
+    truth_ = ds["isar_truth"].values.reshape(2, -1, len(lab))
+    assert np.all(np.isfinite(ds["isar_image"].values))
+    assert np.all(truth_[:, 0, lab.index("length_s")] == 1.0)
+    # each member's image is the one its own scenario (as stored, with its member seed) gives
+    import json
+
+    from shipsim import config
+    from shipsim.pipeline.run import run
+
+    member = json.loads(str(np.asarray(ds["config_json"].values).reshape(2)[1]))
+    assert member["geometry"]["course_deg"] == 135
+    one = run(config.validate(member))
+    np.testing.assert_allclose(ds["isar_image"].values.reshape(2, -1, *ds["isar_image"].shape[-2:])[1, 0],
+                               one.cases[0].isar["image"][0], rtol=1e-5)
+    # a sequence (several images per member) is refused before any member runs
+    sweep["base"]["isar"]["selection"] = "sequence"
+    f.write_text(yaml.safe_dump(sweep))
+    with pytest.raises(Exception, match="products: 'isar' keeps one ISAR image per case"):
+        spec.load(f)

@@ -100,6 +100,17 @@ def member_values(res, sg_cases, products, nbins=None):
     if "spectrogram" in products:
         out["spectrogram"] = np.stack([c.spectrogram.power for c in res.cases if c.name in sg_cases]).astype(
             np.float32)
+    if "isar" in products:  # the case's one ISAR image and its labels (shipsim.isar.product)
+        out["isar_image"] = np.stack([c.isar["image"][0] for c in res.cases]).astype(np.float32)
+        lab = []
+        for c in res.cases:
+            o = c.isar
+            v = {k: float(np.asarray(o[k])[0]) for k in _store.ISAR_LABELS if k in o}
+            v.update(normal_x=float(o["normal"][0, 0]), normal_y=float(o["normal"][0, 1]),
+                     normal_z=float(o["normal"][0, 2]), cross_range_scale=res.radar.wavelength
+                     / (2 * float(o["omega_eff_truth"][0])) if o["omega_eff_truth"][0] > 0 else np.nan)
+            lab.append([v[k] for k in _store.ISAR_LABELS])
+        out["isar_truth"] = np.asarray(lab)
     if "echo" in products:
         nb = res.ranges.size
         pad = (nbins or nb) - nb

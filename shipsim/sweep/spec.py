@@ -12,7 +12,7 @@ A sweep file is a YAML mapping (docs/sweeps.md has the full reference)::
       track: {ship.speed_kn: [3, 5, 8], geometry.range_m: [3000, 5000, 8000]}
     seeds: 8                             # replicates per grid point
     seed: 2026                           # root of SeedSequence(seed).spawn(members)
-    products: [metrics, spectrogram]     # metrics (always kept), spectrogram, echo (compressed echoes)
+    products: [metrics, spectrogram]     # metrics (always kept), spectrogram, echo (compressed echoes), isar
     spectrogram_cases: [all]             # cases whose spectrograms are kept (default: every case)
     executor: auto                       # auto (local when workers > 1), serial, local
     workers: 2                           # processes of the local executor (default: the machine's cores)
@@ -51,7 +51,8 @@ EXECUTORS = SWEEP_EXECUTORS
 #: limit name -> default (store size [GiB], estimated wall time [h])
 LIMITS = {"store_gib": 20.0, "hours": 12.0}
 #: dimension names the store uses itself (a grid axis may not take them)
-RESERVED_DIMS = ("seed", "case", "metric", "spectrogram_case", "doppler", "frame", "slow_time", "range_bin")
+RESERVED_DIMS = ("seed", "case", "metric", "spectrogram_case", "doppler", "frame", "slow_time", "range_bin",
+                 "isar_doppler", "isar_range", "isar_label")
 #: config keys a grid may not sweep, and why
 FORBIDDEN_KEYS = {"seed": "the member seeds come from SeedSequence(seed).spawn(...): set the sweep's seeds: N and "
                           "seed: ROOT instead",
@@ -554,6 +555,15 @@ def shapes(plan, products):
     """What must agree over the grid, from a member's :class:`shipsim.pipeline.plan.Plan`: pulses, the PRF [Hz]
     (the slow-time axis), and the spectrogram's Doppler [Hz] and frame [s] axes (when kept)."""
     out = {"pulses": plan.num_pulses, "prf": float(plan.radar.prf)}
+    if "isar" in products:  # one image per case and member: the scenario's isar section, one window
+        if plan.isar is None or plan.isar.selection == "sequence":
+            _fail("products", "'isar' keeps one ISAR image per case: the base scenario needs isar.enabled: true "
+                              "and an isar.selection other than sequence")
+        from ..isar.formation import doppler_axis
+        from ..isar.product import doppler_bins
+
+        out["isar doppler axis"] = doppler_axis(doppler_bins(plan.isar), plan.radar.prf)
+        out["isar range axis"] = (np.arange(plan.isar.range_cells) - plan.isar.range_cells // 2) * plan.window.spacing
     if "spectrogram" in products:
         out["doppler axis"] = np.asarray(plan.stft.doppler)
         out["frame axis"] = np.asarray(plan.stft.frames)

@@ -7,6 +7,8 @@ Variables (docs/sweeps.md):
 * ``metrics`` [grid..., seed, case, metric] float64 -- :data:`METRICS` per case (micro-Doppler extent, rms, ...; the
   roll and pitch mean squares and their exact spectral values for the variance check)
 * ``spectrogram`` [grid..., seed, spectrogram_case, doppler, frame] float32 [W] (products: spectrogram)
+* ``isar_image`` [grid..., seed, case, isar_doppler, isar_range] float32 [W] and ``isar_truth`` [grid..., seed,
+  case, isar_label] (products: isar: one ISAR image per case, with its window, truth and quality)
 * ``echo_re``, ``echo_im`` [grid..., seed, case, slow_time, range_bin] float32 [sqrt(W)], ``range_m``
   [grid..., seed, range_bin] (products: echo)
 * ``member_seed`` [grid..., seed] int64 -- the member's scenario seed (from SeedSequence(seed).spawn(n))
@@ -50,7 +52,15 @@ VOLATILE = ("wall_s",)
 #: 2: a SHA-256 per member (``checksum``) of its data variables, verified on --resume and by sweep-report
 FORMAT = 2
 #: a member's data variables, in the order its checksum hashes them
-DATA_VARS = ("metrics", "spectrogram", "echo_re", "echo_im", "range_m")
+DATA_VARS = ("metrics", "spectrogram", "echo_re", "echo_im", "range_m", "isar_image", "isar_truth")
+#: the labels of each member's ISAR image (products: isar; shipsim.isar.product): name -> description
+ISAR_LABELS = {"start_s": "window start [s]", "length_s": "window length [s]", "centre_s": "window centre [s]",
+               "omega_eff_truth": "truth: |Omega_eff| [rad/s]", "omega_eff_data": "|Omega_eff| from the data [rad/s]",
+               "view": "truth: view 0 top, 1 side, 2 oblique, 3 none", "normal_x": "truth: image normal x",
+               "normal_y": "truth: image normal y", "normal_z": "truth: image normal z",
+               "cross_range_resolution": "truth: lambda / (2 |Omega_eff| T) [m]",
+               "cross_range_scale": "truth: lambda / (2 |Omega_eff|) [m/Hz]", "contrast": "contrast after autofocus",
+               "contrast_unfocused": "contrast before autofocus", "entropy": "Shannon entropy [nats]"}
 
 
 def _quiet():
@@ -112,6 +122,13 @@ def template(sw, echo_bins=None):
                                                   " part"})
         add("range_m", ("range_bin",), (echo_bins,), np.float64, np.nan,
             {"units": "m", "long_name": "one-way range of the range bin on the first pulse"})
+    if "isar" in sw.products:
+        sh = sw.raw["_shapes"]
+        add("isar_image", ("case", "isar_doppler", "isar_range"),
+            (len(cases), len(sh["isar doppler axis"]), len(sh["isar range axis"])), np.float32, np.nan,
+            {"units": "W", "long_name": "ISAR image |.|^2 of the case's window (docs/isar.md)"})
+        add("isar_truth", ("case", "isar_label"), (len(cases), len(ISAR_LABELS)), np.float64, np.nan,
+            {"long_name": "the ISAR image's window, truth and quality (isar_label coordinate, its doc attribute)"})
     add("done", (), (), bool, False, {"long_name": "the member finished and its data are stored (done mask)"})
     ds["checksum"] = (dims, np.full(shape, "", dtype=np.dtypes.StringDType()),
                       {"long_name": "SHA-256 of the member's data variables as stored (" + ", ".join(DATA_VARS)
@@ -145,6 +162,13 @@ def template(sw, echo_bins=None):
         coords["doppler"] = ("doppler", np.asarray(sh["doppler axis"]),
                              {"units": "Hz", "long_name": "Doppler frequency (positive = closing)"})
         coords["frame"] = ("frame", np.asarray(sh["frame axis"]), {"units": "s", "long_name": "frame centre time"})
+    if "isar" in sw.products:
+        sh = sw.raw["_shapes"]
+        coords["isar_doppler"] = ("isar_doppler", np.asarray(sh["isar doppler axis"]),
+                                  {"units": "Hz", "long_name": "Doppler of the ISAR image (positive = closing)"})
+        coords["isar_range"] = ("isar_range", np.asarray(sh["isar range axis"]),
+                                {"units": "m", "long_name": "range from the mean-track reference point"})
+        coords["isar_label"] = ("isar_label", np.asarray(list(ISAR_LABELS)), {"doc": json.dumps(ISAR_LABELS)})
     if "echo" in sw.products:
         P = sw.raw["_shapes"]["pulses"]
         coords["slow_time"] = ("slow_time", np.arange(P) / sw.raw["_shapes"]["prf"], {"units": "s"})
