@@ -134,9 +134,12 @@ def apply_phase(data, phase):
 
 
 def _detrend(phase):
-    """The phase without its mean and linear trend (they only shift the image in Doppler)."""
-    x = np.arange(phase.size, dtype=float)
-    return phase - np.polyval(np.polyfit(x, phase, 1), x)
+    """The phase without its mean and linear trend (they only shift the image in Doppler): the least-squares
+    line written out (no LAPACK call, so the result does not depend on the BLAS threads)."""
+    phase = np.asarray(phase, float)
+    x = np.arange(phase.size, dtype=float) - (phase.size - 1) / 2
+    slope = float(np.sum(x * phase) / np.sum(x * x)) if phase.size > 1 else 0.0
+    return phase - phase.mean() - slope * x
 
 
 def dominant_scatterer(data, min_power_db=-20.0):
@@ -238,11 +241,11 @@ def min_entropy_autofocus(data, model="free", order=8, nfft=None, maxiter=200, i
     basis = np.stack([np.polynomial.legendre.Legendre.basis(d)(xs) for d in range(2, int(order) + 1)], axis=1)
 
     def fun(c):
-        h, g = _image_entropy_and_gradient(y0, -(start + basis @ c), nfft)
-        return h, -(basis.T @ g)
+        h, g = _image_entropy_and_gradient(y0, -(start + np.sum(basis * c, axis=1)), nfft)
+        return h, -np.sum(basis * g[:, None], axis=0)  # (sums written out: no BLAS thread split)
 
     res = minimize(fun, np.zeros(basis.shape[1]), jac=True, method="L-BFGS-B", options={"maxiter": int(maxiter), "ftol": 1e-13, "gtol": 1e-9})
-    return _detrend(start + basis @ res.x)
+    return _detrend(start + np.sum(basis * res.x, axis=1))
 
 
 def ideal_compensation(data, two_way_length, wavelength, bin_spacing, gate_offset=None, phase_removed=None,

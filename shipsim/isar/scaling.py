@@ -18,6 +18,19 @@ import numpy as np
 from .formation import range_doppler_image
 
 
+def _weighted_lsq(A, b, w):
+    """Coefficients [M] minimising sum w (A c - b)^2 for A [K, M], b [K], w [K] >= 0: the M x M normal equations
+    summed out elementwise (the same operations whatever the BLAS threads), solved by numpy.linalg.solve."""
+    m = A.shape[1]
+    g = np.empty((m, m))
+    r = np.empty(m)
+    for i in range(m):
+        r[i] = np.sum(w * A[:, i] * b)
+        for j in range(m):
+            g[i, j] = np.sum(w * A[:, i] * A[:, j])
+    return np.linalg.solve(g, r)
+
+
 def _peaks(power, num, guard):
     """Indices (doppler, range) of the ``num`` brightest local maxima of ``power`` [F, Nb], ``guard`` cells apart."""
     p = power.copy()
@@ -55,7 +68,7 @@ def chirp_rates(data, prf, num_scatterers=20, band_bins=6, guard=4):
         if w.sum() <= 0:
             continue
         ph = np.unwrap(np.angle(g))
-        c2 = np.polyfit(t, ph, 2, w=np.sqrt(w))[0]
+        c2 = _weighted_lsq(np.stack([np.ones_like(t), t, t * t], axis=1), ph, w)[2]
         out.append((float(f0), int(r), float(c2 / math.pi), float(power[fi, r])))
     return out
 
@@ -74,6 +87,6 @@ def omega_from_chirp_rates(data, prf, ranges, wavelength, num_scatterers=20, ban
     mu = np.array([x[2] for x in rates])
     w = np.sqrt(np.array([x[3] for x in rates]))
     A = np.stack([np.ones_like(f), y - y.mean(), f], axis=1)
-    coef = np.linalg.lstsq(A * w[:, None], mu * w, rcond=None)[0]
+    coef = _weighted_lsq(A, mu, w * w)
     b = float(coef[1])
     return (math.sqrt(wavelength * b / 2) if b > 0 else math.nan), {"slope": b, "scatterers": rates}

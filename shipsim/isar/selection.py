@@ -105,7 +105,8 @@ def select_by_motion(omega_eff, length, hop=1, max_variation=0.25):
         mag = float(np.linalg.norm(m))
         if mag == 0:
             continue
-        rate = seg @ (m / mag)
+        n = m / mag
+        rate = seg[:, 0] * n[0] + seg[:, 1] * n[1] + seg[:, 2] * n[2]  # written out: no BLAS thread split
         var = float(np.std(rate) / np.mean(rate))
         if var < least_var:
             least, least_var = s, var

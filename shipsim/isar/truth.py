@@ -75,6 +75,13 @@ class WindowTruth:
         return float(np.linalg.norm(self.omega_eff))
 
 
+def _dot3(a, v):
+    """a . v over the last axis of ``a`` [..., 3] with ``v`` [3], written out (elementwise products and sums: the same
+    operations whatever the BLAS threads)."""
+    a = np.asarray(a, float)
+    return a[..., 0] * v[0] + a[..., 1] * v[1] + a[..., 2] * v[2]
+
+
 def effective_rotation(omega, los):
     """Omega_eff = Omega - (Omega . u) u [rad/s] [..., 3] of angular velocities ``omega`` [rad/s] [..., 3] and unit
     lines of sight ``los`` [..., 3] (broadcast)."""
@@ -141,20 +148,20 @@ def window_truth(t, omega, reference, rotation, positions, radar_position, wavel
     else:
         n = w_eff / mag
         c = np.cross(n, u)
-        proj = om[sl] @ n
+        proj = om[sl, 0] * n[0] + om[sl, 1] * n[1] + om[sl, 2] * n[2]  # written out: no BLAS thread split
         steady = float(np.std(proj) / abs(np.mean(proj)))
-    x = rel @ c
+    x = _dot3(rel, c)
     dop_exact = np.full(p.shape[0], np.nan)
     if velocities is not None and reference_velocity is not None:
         ui = (p - rp) / rng[:, None]
         v = np.asarray(velocities, float)[mid]
-        dop_exact = -(2 / wavelength) * (np.sum(ui * v, axis=1) - float(u @ np.asarray(reference_velocity)[mid]))
+        dop_exact = -(2 / wavelength) * (np.sum(ui * v, axis=1) - float(_dot3(np.asarray(reference_velocity)[mid], u)))
     dtheta = mag * duration
     return WindowTruth(start=int(start), length=int(length), centre=int(mid), t_centre=float(t[mid]),
                        duration=duration, omega=w_mean, omega_eff=w_eff, los=u, normal=n, cross_axis=c,
                        doppler_scale=2 * mag / wavelength, delta_theta=dtheta,
                        cross_range_resolution=wavelength / (2 * dtheta) if dtheta > 0 else math.inf, view=view,
-                       vertical=vertical, range=rng, range_offset=rel @ u, cross_range=x,
+                       vertical=vertical, range=rng, range_offset=_dot3(rel, u), cross_range=x,
                        doppler=2 * mag * x / wavelength, doppler_exact=dop_exact, reference_range=rref,
                        steadiness=steady)
 
