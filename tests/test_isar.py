@@ -534,3 +534,23 @@ def test_a_sweep_keeps_one_isar_image_per_case_with_its_labels(tmp_path):
     f.write_text(yaml.safe_dump(sweep))
     with pytest.raises(Exception, match="products: 'isar' keeps one ISAR image per case"):
         spec.load(f)
+
+
+@pytest.mark.parametrize("formation_", ["stft", "spwvd"])
+def test_rid_formations_in_the_product(formation_):
+    """The range-instantaneous-Doppler images of the product: the ideal-compensated image of the window centre,
+    its brightest pixel within a cell of a predicted scatterer (the cells of the shorter time-frequency window)."""
+    from shipsim.pipeline.run import run
+
+    res = run(_cfg(selection="fixed", window_s=1.0, start_s=1.5, formation=formation_, rid_window_s=0.5,
+                   range_alignment="ideal", autofocus="ideal"))
+    o = res.cases[0].isar
+    img = o["image"][0]
+    assert img.shape == (o["doppler"].size, o["range"].size) and np.all(np.isfinite(img)) and img.max() > 0
+    f, r = np.unravel_index(int(np.argmax(img)), img.shape)
+    scale = LAM_RUN / (2 * o["omega_eff_truth"][0])
+    cell_x = 2 * window_broadening("hann") * o["cross_range_resolution"][0] + 2 * (o["doppler"][1] - o["doppler"][0]) * scale
+    cell_r = window_broadening("hann") * C0 / (2 * 3.0e8) + (o["range"][1] - o["range"][0])
+    d = np.hypot((o["scatterer_range"][0] - o["range"][r]) / cell_r,
+                 (o["scatterer_cross_range"][0] - o["doppler"][f] * scale) / cell_x)
+    assert np.nanmin(d) < 1.0
