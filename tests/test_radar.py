@@ -646,3 +646,14 @@ def test_a_fresh_kernel_compile_and_the_cached_kernel_give_the_same_echoes(tmp_p
     assert out[0][1] == "0" and out[1][1] != "0", out  # compiled, then loaded from the cache
     assert out[0][0] == out[1][0]
 
+
+
+def test_no_kernel_is_compiled_with_fastmath():
+    """fastmath made a fresh numba compile and its cached copy differ in the last bits (the echo kernel, then the
+    wave-elevation kernel): no kernel of shipsim may use it."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1] / "shipsim"
+    bad = [str(p) for p in root.rglob("*.py") if re.search(r"fastmath\s*=\s*(True|\{)", p.read_text())]
+    assert not bad, bad

@@ -294,3 +294,49 @@ def test_wave_elevation_is_bit_identical_whatever_the_thread_count(tmp_path):
         assert r.returncode == 0, r.stderr
         out.append(r.stdout.strip())
     assert out[0] == out[1] and len(out[0]) == 64
+
+
+# -- the elevation only where it is needed (WaveField.elevation_near) --------------------------------------------
+def _near_case(sea_state):
+    from shipsim import config
+    from shipsim.clutter.spectrum import WaveField
+    from shipsim.pipeline import build
+    from shipsim.ship.kinematics import scatterer_states
+
+    cfg = config.validate({"sea": {"sea_state": sea_state}, "duration_s": 2.0, "ship": {"hull": "box"}})
+    plan = build.plan(cfg)
+    model = build.build_motion(plan)
+    series = model.synthesize(plan.t)
+    pos, vel, *_ = scatterer_states(plan.track, series, plan.scatterers.positions, slice(0, 1000), angular=True)
+    waves = WaveField(model.omega, model.chi, model.wave_coef, plan.track.course, plan.track.p0)
+    return waves, plan.t[:1000], pos, vel
+
+
+@pytest.mark.parametrize("sea_state", [4, 6])
+def test_elevation_near_is_the_exact_elevation_where_it_matters(sea_state):
+    """Points skipped (-inf) have a waterline factor of exactly 1 on every pulse with the exact elevation; the
+    others get the exact elevation within INTERP_TOL sigma_w (a cubic spline between exact knots), exactly with
+    interp=1; the spline's knots are spaced more than one pulse apart (work is removed)."""
+    from shipsim.clutter.spectrum import INTERP_TOL
+    from shipsim.backends.base import waterline_factor
+
+    waves, t, pos, vel = _near_case(sea_state)
+    sigma = 0.25 * waves.rms_elevation
+    exact = waves.elevation(t, pos[..., 0], pos[..., 1])
+    near = waves.elevation_near(t, pos, vel, sigma)
+    skipped = np.isneginf(near[0])
+    assert np.all(np.isneginf(near[:, skipped])) and np.all(np.isfinite(near[:, ~skipped]))
+    assert np.all(waterline_factor(pos[:, skipped, 2] - exact[:, skipped], sigma) == 1.0)
+    assert np.all(waterline_factor(pos[:, skipped, 2] - near[:, skipped], sigma) == 1.0)
+    err = np.max(np.abs(near[:, ~skipped] - exact[:, ~skipped]))
+    assert err <= INTERP_TOL * sigma
+    assert 0 < np.count_nonzero(near[:, ~skipped][:, 0] != exact[:, ~skipped][:, 0]) < len(t)  # interpolated
+    every = waves.elevation_near(t, pos, vel, sigma, interp=1)
+    np.testing.assert_array_equal(every[:, ~skipped], exact[:, ~skipped])
+    assert 0 < skipped.sum() < skipped.size  # both kinds occur: the test tests both branches
+
+
+def test_waterline_factor_is_exactly_one_nine_sigma_up():
+    from shipsim.backends.base import waterline_factor
+
+    assert waterline_factor(np.array([9.0, 9.5, 50.0, np.inf]), 1.0).tolist() == [1.0, 1.0, 1.0, 1.0]

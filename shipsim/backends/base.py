@@ -100,7 +100,9 @@ class PoseBlock:
     rotation: np.ndarray
     angular_velocity: Optional[np.ndarray] = None
     #: wave elevation [m] [P, N] of the run's wave field at the scattering points (earth x, y of ``positions``),
-    #: None in a still sea; ``waterline_sigma`` [m] the spread of the water line about it (:func:`waterline_factor`)
+    #: None in a still sea, ``-inf`` for a point that stays so far above the water over the block that its
+    #: waterline factor is exactly 1 (:meth:`shipsim.clutter.spectrum.WaveField.elevation_near`: not computed);
+    #: ``waterline_sigma`` [m] the spread of the water line about it (:func:`waterline_factor`)
     wave_elevation: Optional[np.ndarray] = None
     waterline_sigma: float = 0.0
     #: the sea surface of the block (:class:`WaveSurface`: elevation at any earth points at the block's times), None

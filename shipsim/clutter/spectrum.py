@@ -41,6 +41,13 @@ def bragg_weights(delta):
     return wp, 1.0 - wp
 
 
+#: most pulses between the exact evaluations of the wave elevation at the points near the water line (a cubic spline
+#: in time between them: :meth:`WaveField.elevation_near`), and the spline's error bound as a fraction of the water
+#: line's spread sigma_w (1e-3: the waterline factor Phi(h / sigma_w) is then within 4e-4 of its exact value, -68 dB)
+INTERP_MAX = 16
+INTERP_TOL = 1.0e-3
+
+
 class WaveField:
     """The run's long waves at earth points: components of a MotionModel (``omega`` [rad/s], ``chi`` [rad],
     ``wave_coef`` complex amplitudes [m] with their phase at the ship's reference point ``p0`` [m] at t = 0),
@@ -78,6 +85,57 @@ class WaveField:
 
         elevation_kernel(t, x - self.p0[0], y - self.p0[1], self.omega[keep], (self.k * self.kx)[keep],
                          (self.k * self.ky)[keep], amp[keep], np.angle(self.c[keep]), out)
+        return out
+
+    def elevation_near(self, t, positions, velocities, sigma, margin=9.0, stride=32, interp=None):
+        """:meth:`elevation` at the points that can come near the water line, ``-inf`` at those that cannot: [m]
+        [P, M] for earth ``positions`` [m] and ``velocities`` [m/s] [P, M, 3] at times ``t`` [s] [P].
+
+        The elevation is first evaluated every ``stride`` pulses (and at the last). Between two of those samples
+        a point's height above the surface, h = z - zeta, changes at most at the rate |v_z| + sum_n |c_n|
+        (omega_n + k_n |v_h|) (the largest rates of the block), so a point whose sampled h less that change
+        exceeds ``margin`` ``sigma`` on every sample stays that far above the water on every pulse: its
+        :func:`shipsim.backends.base.waterline_factor` is exactly 1 (Phi(9) rounds to 1 in float64), and its
+        elevation is not computed (``-inf``, whose factor is the same exact 1).
+
+        The others: evaluated exactly every ``interp`` pulses (and at the last) and interpolated between by a
+        cubic spline in time, or exactly on every pulse with ``interp`` = 1. ``interp`` None: the largest knot
+        spacing h (at most :data:`INTERP_MAX` pulses) whose spline error bound 3 (5 / 384) h^4 sum_n |c_n|
+        Omega_n^4 (Omega_n = omega_n + k_n |v_h|, the component's rate at the moving point; 3 for the not-a-knot
+        ends) is within :data:`INTERP_TOL` ``sigma`` (tested against the exact sum). In a seaway most of a ship
+        stands metres above the water and the surface varies slowly: this removes most of the work (one cosine per
+        point, pulse and component)."""
+        t = np.ascontiguousarray(t, float)
+        pos = np.asarray(positions, float)
+        vel = np.asarray(velocities, float)
+        npul, m = pos.shape[:2]
+        out = np.full((npul, m), -np.inf)
+        if npul == 0 or m == 0:
+            return out
+        idx = np.unique(np.concatenate([np.arange(0, npul, stride), [npul - 1]]))
+        coarse = self.elevation(t[idx], pos[idx, :, 0], pos[idx, :, 1])
+        gap = float(np.max(np.diff(t[idx]))) / 2 if idx.size > 1 else 0.0  # farthest pulse from a sample [s]
+        amp = np.abs(self.c)
+        vh = np.max(np.hypot(vel[..., 0], vel[..., 1]), axis=0)  # [M]
+        rate = np.max(np.abs(vel[..., 2]), axis=0) + float(np.sum(amp * self.omega)) + float(np.sum(amp * self.k)) * vh
+        near = np.min(pos[idx, :, 2] - coarse, axis=0) - rate * gap <= margin * sigma
+        if not near.any():
+            return out
+        sel = np.flatnonzero(near)
+        if interp is None:
+            dt = float(np.max(np.diff(t))) if npul > 1 else 1.0
+            b4 = float(np.sum(amp * (self.omega + self.k * float(np.max(vh[sel]))) ** 4))
+            h = (INTERP_TOL * sigma / (3 * 5 / 384 * b4)) ** 0.25 if b4 > 0 else np.inf
+            interp = int(min(INTERP_MAX, max(1, math.floor(h / dt))))
+        knots = np.unique(np.concatenate([np.arange(0, npul, max(1, int(interp))), [npul - 1]]))
+        if knots.size < 4 or knots.size == npul:  # too few for a spline, or every pulse anyway
+            out[:, sel] = self.elevation(t, pos[:, sel, 0], pos[:, sel, 1])
+            return out
+        from scipy.interpolate import CubicSpline
+
+        exact = self.elevation(t[knots], pos[knots][:, sel, 0], pos[knots][:, sel, 1])
+        out[:, sel] = CubicSpline(t[knots], exact, axis=0)(t)
+        out[knots[:, None], sel[None, :]] = exact  # the knots keep their exact values
         return out
 
     def radial_weights(self, psi):

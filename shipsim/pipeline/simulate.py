@@ -90,8 +90,10 @@ def simulate(plan, motion_model, backend, rngs, *, raw_iq=False, timings=None, p
         if waves is None:
             block = PoseBlock(t[sl], pos, vel, ref, vref, R, w)
         else:
-            block = PoseBlock(t[sl], pos, vel, ref, vref, R, w, wave_elevation=waves.elevation(
-                t[sl], pos[..., 0], pos[..., 1]), waterline_sigma=sigma_w, sea_surface=WaveSurface(waves, t[sl], sigma_w))
+            # only where a point can come near the water (-inf where it stays far above: its factor is exactly 1)
+            block = PoseBlock(t[sl], pos, vel, ref, vref, R, w,
+                              wave_elevation=waves.elevation_near(t[sl], pos, vel, sigma_w),
+                              waterline_sigma=sigma_w, sea_surface=WaveSurface(waves, t[sl], sigma_w))
         paths = apply_rules(backend.paths(block), block, scat, radar.position, plan.sea)
         if paths.scatterer_doppler is not None:  # a mesh backend reports its scatterer set's Doppler itself
             dop = np.array(paths.scatterer_doppler, dtype=float)
