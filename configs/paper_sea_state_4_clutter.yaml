@@ -1,6 +1,6 @@
 # The paper's sea-state-4 scenario (configs/paper_sea_state_4.yaml) seen against its own sea: NRL sea clutter
-# (Gregers-Hansen & Mital 2012) with compound-K statistics and a Doppler spectrum carried by the run's waves, and a
-# Miller-Brown rough-sea factor on the coherent sea reflection (used by the multipath backends with sea.reflect).
+# (Gregers-Hansen & Mital 2012) with compound-K statistics and a Doppler spectrum carried by the run's waves (a
+# rough-sea factor, sea.roughness, applies only to the multipath backends with sea.reflect: true; none here).
 # At the paper's geometry (radar 20 m up, ship at 5 km: grazing 0.23 deg) the clutter is weak (SCR ~ 42 dB for the
 # strongest point); docs/results.md ("Sea clutter") shows it against a higher radar as well.
 name: paper_sea_state_4_clutter
@@ -13,7 +13,6 @@ sea:
   spectrum: ittc
   heading_deg: 45
   clutter: nrl
-  roughness: miller_brown
 ship:
   speed_kn: 5
   scatterers: lcu1610

@@ -221,7 +221,7 @@ def cmd_scene(args):
     from .io import check_writable
     from .rt.scenefile import write_scene
 
-    out = Path(args.out)
+    out = _check_out(args.out)  # a file, or a folder under a file: one line
     for name, v in (("--frequency-hz", args.frequency_hz), ("--temperature-c", args.temperature_c),
                     ("--salinity-psu", args.salinity_psu)):
         if not math.isfinite(v):
@@ -267,16 +267,21 @@ def cmd_rao(args):
         raise ShipsimError(str(e)) from None
     if out.exists() and out.is_dir():
         raise ShipsimError(f"--out {out}: is a folder; give the CSV file to write")
+    _check_out(out.parent)  # its folder: not under a file, writable
     check_writable(out, args.overwrite)
     if args.mesh is not None and not Path(args.mesh).is_file():
         raise ShipsimError(f"--mesh {args.mesh}: file not found")
     over = {}
     for key, name, v in (("gm", "--gm-m", args.gm_m), ("roll_damping", "--roll-damping", args.roll_damping)):
         if v is not None:
-            if not math.isfinite(v) or v <= 0:
-                raise ShipsimError(f"{name}: must be a number > 0, got {v!r}")
+            if not math.isfinite(v) or v <= 0 or v > _RAO_BOUNDS[key]:
+                raise ShipsimError(f"{name}: must be a number > 0 and <= {_RAO_BOUNDS[key]:g}, got {v!r}")
             over[key] = v
     mp = _rao_mass_properties(args)  # the hull's own mass, KG/GM and radii (a --mesh only)
+    for k, (v, where) in mp.items():
+        lim = _RAO_BOUNDS.get(k, _RAO_BOUNDS["radius"])
+        if v > lim:
+            raise ShipsimError(f"{where}: must be <= {lim:g}, got {v!r}")
     mesh_only = [w for v, w in mp.values() if w != "--gm-m"]
     if mesh_only and args.mesh is None:
         raise ShipsimError(f"{mesh_only[0]}: applies to a --mesh hull (the default LCU 1610 hull uses its own "
@@ -290,25 +295,45 @@ def cmd_rao(args):
     except ValueError as e:
         raise ShipsimError(str(e)) from None
     knots = _float_list("--speeds-kn", args.speeds_kn)
+    fast = [k for k in knots if k > _RAO_BOUNDS["speed_kn"]]
+    if fast:
+        raise ShipsimError(f"--speeds-kn: each speed must be <= {_RAO_BOUNDS['speed_kn']:g} kn (a displacement hull's "
+                           f"linear seakeeping), got {fast[0]!r}")
     if args.max_panel_size is not None and not (math.isfinite(args.max_panel_size) and args.max_panel_size > 0):
         raise ShipsimError(f"--max-panel-size: must be a number > 0, got {args.max_panel_size!r}")
     speeds = [k * 1852 / 3600 for k in knots]
     if args.mesh is not None:
         from .ship.mesh import read_mesh
 
-        read_mesh(args.mesh)  # a bad file is refused here, before the solve
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
-    try:
-        res = bem.main_rao(args.mesh, tmp, particulars=part, speeds=speeds, max_panel_size=args.max_panel_size,
-                           mass=mp.get("mass", (None,))[0], kg=mp.get("kg", (None,))[0],
-                           radii=tuple(mp.get(k, (None,))[0] for k in ("kxx", "kyy", "kzz")))
-        os.replace(tmp, out)
+        from .ship.mesh import mesh_counts
+
+        mesh_counts(args.mesh)  # the header's counts first: a 4e9-vertex file is refused unread
+        hull = read_mesh(args.mesh)  # a bad file is refused here, before the solve
+    else:
+        from .ship.hull import landing_craft_hull
+
+        hull = landing_craft_hull()
+    try:  # the solve's size (panels after refinement, memory, time), before it starts
+        bem.check_bem_work(*hull, args.max_panel_size,
+                           where="--max-panel-size" if args.max_panel_size is not None else "--mesh")
     except ValueError as e:
-        raise ShipsimError(f"shipsim rao: {e}") from None
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+        raise ShipsimError(str(e)) from None
+    from .io import atomic_write
+
+    res = {}
+
+    def solve_into(tmp):
+        try:
+            res.update(bem.main_rao(args.mesh, tmp, particulars=part, speeds=speeds,
+                                    max_panel_size=args.max_panel_size, mass=mp.get("mass", (None,))[0],
+                                    kg=mp.get("kg", (None,))[0],
+                                    radii=tuple(mp.get(k, (None,))[0] for k in ("kxx", "kyy", "kzz"))))
+        except ValueError as e:
+            raise ShipsimError(f"shipsim rao: {e}") from None
+
+    # created without replacing (os.link), as results are: a file that appeared at --out during the solve is
+    # kept and the command refused, unless --overwrite
+    atomic_write(out, solve_into, args.overwrite)
     print(f"shipsim: wrote {out}: {res['panels']} panels, BEM {res['bem_solve_s']:.1f} s, roll natural period "
           f"{res['roll_natural_period_s']:.2f} s")
     if args.mesh is not None:
@@ -319,6 +344,10 @@ def cmd_rao(args):
               f"0.25 L{'' if ('gm' in mp or 'kg' in mp) else ', and GM ' + format(part.gm, 'g') + ' m assumed'})")
     return 0
 
+
+#: upper bounds of shipsim rao's numbers: GM [m] (a ship's is metres; 100 m is past any hull), roll damping
+#: [fraction of critical], speed [kn] (linear seakeeping of a displacement hull)
+_RAO_BOUNDS = {"gm": 100.0, "roll_damping": 10.0, "speed_kn": 60.0, "kg": 100.0, "mass": 1e10, "radius": 1000.0}
 
 #: ``shipsim rao --mass-properties`` YAML keys -> (main_rao argument, the option of the same value)
 _MASS_KEYS = {"mass_kg": ("mass", "--mass-kg"), "kg_m": ("kg", "--kg-m"), "gm_m": ("gm", "--gm-m"),

@@ -709,6 +709,9 @@ class Scenario(_Section):
         if s.conductivity_s_m is not None and s.permittivity is None:
             _fail(f"sea.conductivity_s_m: given ({s.conductivity_s_m!r}) without sea.permittivity; give both, or "
                   "neither to use ITU-R P.527 sea water")
+        if s.roughness != "none" and not s.reflect:
+            _fail(f"sea.roughness: given ({s.roughness!r}) without sea.reflect: true; it scales the sea reflection, "
+                  "so set sea.reflect: true, or leave sea.roughness out")
         if s.spectrum != "ittc" and s.tp_s is None and (s.sea_state is None or s.hs_m is not None):
             _fail(f"sea.tp_s: spectrum {s.spectrum!r} needs a peak period, got None")
         if pr.spectrogram_hop > pr.spectrogram_length:
@@ -1035,7 +1038,7 @@ def reference_markdown():
               "case `all` with `motion.dofs`.", "", "## Cross-key rules", "",
               "* `sea.sea_state` or `sea.hs_m`, not both; `sea.tp_s` only with a two-parameter spectrum, which "
               "needs it unless the sea state gives one.",
-              "* `sea.conductivity_s_m` only with `sea.permittivity`.",
+              "* `sea.conductivity_s_m` only with `sea.permittivity`; `sea.roughness` only with `sea.reflect: true`.",
               "* `radar.sampling_rate_hz >= radar.bandwidth_hz`; `radar.carrier_hz > radar.bandwidth_hz / 2`.",
               "* `processing.spectrogram_hop <= spectrogram_length <= spectrogram_nfft`.",
               f"* `duration_s * radar.prf_hz` gives 1 to {MAX_PULSES} pulses.",

@@ -3,6 +3,7 @@ cache, ``shipsim rao`` and the smaller checks. Each test is a hostile or careles
 (or crashed with a traceback) before: now one line naming the key or file, exit code 2, nothing written."""
 
 import os
+import re
 import shutil
 import time
 from pathlib import Path
@@ -318,3 +319,282 @@ def test_a_ply_declaring_4e9_vertices_is_refused_by_validate(user_scene, tmp_pat
     cut = folder / "cut.xml"
     cut.write_text(xml.read_text().replace("meshes/sea.ply", "meshes/cut.ply"))
     _validate_refuses(capsys, _scenario(tmp_path, cut, name="cut"), "truncated")
+
+
+# -- 4. meshes, BEM and shipsim rao: work limits before the work --------------------------------------------
+def _box_ply(path, lo, hi):
+    from shipsim.ship.hull import box
+    from shipsim.ship.mesh import write_ply
+
+    write_ply(path, *box(lo, hi))
+    return path
+
+
+def test_po_with_a_tiny_facet_is_refused_by_validate_in_bounded_time(tmp_path, capsys):
+    p = tmp_path / "po.yaml"
+    p.write_text("duration_s: 0.2\nbackend: po\npo: {max_facet_m: 0.001}\n")
+    t0 = time.perf_counter()
+    assert main(["validate", str(p)]) == 2
+    _one_line_error(capsys, "po.max_facet_m: 0.001 m cuts the hull into more than", "facets")
+    assert time.perf_counter() - t0 < 20
+    # the packaged po scenario (27 108 facets with the sea's four path kinds) still validates
+    assert main(["validate", "paper_sea_state_4_mesh"]) == 0
+
+
+def test_po_with_a_hull_of_too_many_faces_is_refused_from_its_header(tmp_path, capsys):
+    from shipsim.ship.mesh import write_ply
+
+    from shipsim.em.po import subdivide
+    from shipsim.ship.hull import box
+
+    tri, _ = subdivide(*box((-10, -3, -1), (10, 3, 1)), 0.15)  # a closed box hull of 108 672 facets
+    n = len(tri)
+    assert 100_663 < n < 200_000  # above the facets a block's paths may hold with the sea's four path kinds
+    write_ply(tmp_path / "big.ply", tri.reshape(-1, 3), np.arange(3 * n).reshape(-1, 3))
+    p = tmp_path / "po.yaml"
+    (tmp_path / "pts.csv").write_text("x_m,y_m,z_m,rcs_m2\n0,0,1,10\n")
+    p.write_text(f"duration_s: 0.2\nbackend: po\nsea: {{reflect: true}}\nship: {{hull_mesh: {tmp_path / 'big.ply'}, "
+                 f"rao: closed_form, scatterers: {tmp_path / 'pts.csv'}}}\n")
+    assert main(["validate", str(p)]) == 2
+    _one_line_error(capsys, f"{n} faces would need", "use a coarser mesh")
+    # and a hull above the hull-mesh limit, for any backend, from the header (5 million faces declared)
+    (tmp_path / "huge.ply").write_bytes(
+        b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        b"property float z\nelement face 5000000\nproperty list uchar int vertex_indices\nend_header\n"
+        + b"\0" * (36 + 13 * 5_000_000))
+    p.write_text(f"duration_s: 0.2\nship: {{hull_mesh: {tmp_path / 'huge.ply'}, rao: closed_form, "
+                 f"scatterers: {tmp_path / 'pts.csv'}}}\n")
+    t0 = time.perf_counter()
+    assert main(["validate", str(p)]) == 2
+    _one_line_error(capsys, "5000000 faces, above the limit 200000")
+    assert time.perf_counter() - t0 < 10
+
+
+def test_a_bem_hull_of_40_km_is_refused_by_validate(tmp_path, capsys):
+    _box_ply(tmp_path / "huge.ply", (-20000, -15, -5), (20000, 15, 5))
+    p = tmp_path / "huge.yaml"
+    (tmp_path / "pts.csv").write_text("x_m,y_m,z_m,rcs_m2\n0,0,1,10\n")
+    p.write_text(f"duration_s: 0.2\nship: {{hull_mesh: {tmp_path / 'huge.ply'}, scatterers: {tmp_path / 'pts.csv'}}}\n")
+    assert main(["validate", str(p)]) == 2
+    _one_line_error(capsys, "ship.hull_mesh: the BEM solve would take about", "above the limit 5000")
+
+
+def test_the_panel_estimate_is_the_refinement_within_15_percent():
+    from shipsim.motion import bem
+    from shipsim.ship.meshops import wetted_hull
+    from shipsim.ship.model import lcu1610
+
+    v, f = lcu1610("full").mesh()
+    for h in (None, 0.6, 0.4):
+        n, _, _ = bem.estimate_panels(v, f, h)
+        assert abs(n / len(wetted_hull(v, f, h)[1]) - 1) < 0.15
+
+
+@pytest.fixture
+def no_solve(monkeypatch):
+    """shipsim rao and the BEM cache without Capytaine's solve: a made-up table, counted."""
+    pytest.importorskip("capytaine")
+    from shipsim.motion.bem import table
+
+    calls = []
+
+    def fake_write(out_path, vertices, faces, particulars=None, *, extra_header=None, **kw):
+        calls.append(str(out_path))
+        om = np.array([0.3, 0.6, 1.0])
+        hd = np.radians([0.0, 90.0, 180.0])
+        vals = {d: np.full((3, 3), 0.5 + 0.1j) for d in ("surge", "sway", "heave", "roll", "pitch", "yaw")}
+        speeds = kw.get("speeds") or (0.0,)
+        table.write_rao_table(out_path, om, hd, [vals] * len(speeds), speeds=speeds, header=dict(extra_header or {}))
+        return {"panels": 1, "lid_panels": 0, "bem_solve_s": 0.0, "roll_natural_frequency_rad_s": 1.0,
+                "hydro": type("H", (), {"mass": 1.0, "kg": 1.0, "gm_t": 1.0, "radii_of_gyration": (1, 1, 1)})()}
+
+    monkeypatch.setattr(table, "write_bem_table", fake_write)
+    return calls
+
+
+def test_the_bem_cache_is_verified_on_every_read(no_solve, tmp_path):
+    from shipsim.motion import bem
+    from shipsim.ship.hull import box
+
+    mesh = box((-10, -3, -1), (10, 3, 1))
+    speeds = (0.0, 2.0, 4.0)
+    t1 = bem.bem_table(mesh, speeds=speeds, cache_folder=tmp_path)
+    assert len(no_solve) == 1
+    bem.bem_table(mesh, speeds=speeds, cache_folder=tmp_path)
+    assert len(no_solve) == 1  # a verified hit
+    (path,) = list(tmp_path.glob("bem_*.csv"))
+    good = path.read_text()
+    lines = good.splitlines()
+    first_speed = [ln for ln in lines if ln.startswith("#") or ln.startswith("speed_m_s") or ln.startswith("0,")]
+    for damaged in ("\n".join(first_speed) + "\n",  # cut to its first speed
+                    re.sub(r",[0-9.]+e[-+][0-9]+,", ",0.000000000e+00,", good)):  # amplitudes zeroed
+        path.write_text(damaged)
+        assert bem.cached_bem_table(mesh, speeds=speeds, cache_folder=tmp_path) is None
+        with pytest.warns(RuntimeWarning, match="does not verify"):
+            t2 = bem.bem_table(mesh, speeds=speeds, cache_folder=tmp_path)
+        assert path.read_text().count("\n") == good.count("\n")  # solved again and replaced
+        h1, h2 = t1(np.array([0.6]), 0.0, 4.0), t2(np.array([0.6]), 0.0, 4.0)
+        assert all(np.allclose(h1[d], h2[d]) and np.all(np.abs(h2[d]) > 0.4) for d in h1)
+    assert len(no_solve) == 3
+
+
+def test_an_unwritable_bem_cache_is_found_before_the_solve(no_solve, tmp_path, monkeypatch):
+    from shipsim.motion import bem
+    from shipsim.ship.hull import box
+
+    mesh = box((-10, -3, -1), (10, 3, 1))
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    for env in ({"SHIPSIM_CACHE_DIR": str(afile)}, {"SHIPSIM_CACHE_DIR": str(afile / "sub")},
+                {"HOME": str(afile), "SHIPSIM_CACHE_DIR": None, "XDG_CACHE_HOME": None}):
+        for k, v in env.items():
+            monkeypatch.delenv(k, raising=False) if v is None else monkeypatch.setenv(k, v)
+        with pytest.warns(RuntimeWarning, match="solving without caching"):
+            t = bem.bem_table(mesh, speeds=(0.0,))
+        assert abs(t(np.array([0.6]), 0.0, 0.0)["heave"][0]) > 0.4
+        assert afile.read_text() == "x"
+
+
+def _rao(tmp_path, *extra):
+    mesh = _box_ply(tmp_path / "hull.ply", (-10, -3, -1), (10, 3, 1))
+    return ["rao", "--mesh", str(mesh), *extra]
+
+
+@pytest.mark.parametrize("extra, msg", [
+    (["--gm-m", "1e308"], "--gm-m: must be a number > 0 and <= 100"),
+    (["--speeds-kn", "0,1e308"], "--speeds-kn: each speed must be <= 60 kn"),
+    (["--max-panel-size", "0.001"], "--max-panel-size: the BEM solve would take about"),
+])
+def test_shipsim_rao_refuses_impossible_numbers_and_work_before_the_solve(no_solve, tmp_path, capsys, extra, msg):
+    out = tmp_path / "t.csv"
+    assert main(_rao(tmp_path, "--out", str(out), *extra)) == 2
+    _one_line_error(capsys, msg)
+    assert not out.exists() and not no_solve
+
+
+def test_shipsim_rao_refuses_a_mesh_of_too_many_panels(no_solve, tmp_path, capsys):
+    big = _box_ply(tmp_path / "big.ply", (-20000, -15, -5), (20000, 15, 5))
+    assert main(["rao", "--mesh", str(big), "--out", str(tmp_path / "t.csv")]) == 2
+    _one_line_error(capsys, "--mesh: the BEM solve would take about")
+    assert not no_solve
+
+
+def test_shipsim_rao_never_replaces_a_file_that_appeared_during_the_solve(no_solve, tmp_path, capsys, monkeypatch):
+    from shipsim.motion.bem import table
+
+    out = tmp_path / "t.csv"
+    real = table.write_bem_table
+
+    def solve_while_another_writes(out_path, *a, **k):
+        out.write_text("someone else's table\n")
+        return real(out_path, *a, **k)
+
+    monkeypatch.setattr(table, "write_bem_table", solve_while_another_writes)
+    assert main(_rao(tmp_path, "--out", str(out))) == 2
+    _one_line_error(capsys, "t.csv: exists (written by another run meanwhile)")
+    assert out.read_text() == "someone else's table\n"
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
+    assert main(_rao(tmp_path, "--out", str(out), "--overwrite")) == 0  # with --overwrite it replaces
+    assert "someone else" not in out.read_text() and "amplitude_si" in out.read_text()
+
+
+def test_rao_and_scene_outputs_under_a_file_are_one_line(no_solve, tmp_path, capsys):
+    f = tmp_path / "f"
+    f.write_text("a file")
+    assert main(_rao(tmp_path, "--out", str(f / "t.csv"))) == 2
+    _one_line_error(capsys, f"--out {f}: exists and is not a folder")
+    assert main(_rao(tmp_path, "--out", str(f / "sub" / "t.csv"))) == 2
+    _one_line_error(capsys, "is a file, not a folder")
+    assert main(["scene", "--out", str(f)]) == 2
+    _one_line_error(capsys, "--out", "exists and is not a folder")
+    assert main(["scene", "--out", str(f / "sub")]) == 2
+    _one_line_error(capsys, "is a file, not a folder")
+    assert f.read_text() == "a file"
+
+
+# -- 7. the smaller items -----------------------------------------------------------------------------------
+@pytest.mark.parametrize("rcs, msg", [("1e300", "RCS must be <= 1e+07 m^2"), ("nan", "must be finite"),
+                                      ("inf", "must be finite")])
+def test_a_scatterer_file_rcs_is_bounded_and_finite(tmp_path, capsys, rcs, msg):
+    (tmp_path / "big.csv").write_text(f"x_m,y_m,z_m,rcs_m2\n0,0,1,10\n5,0,1,{rcs}\n")
+    p = tmp_path / "s.yaml"
+    p.write_text(f"duration_s: 0.2\nship: {{scatterers: {tmp_path / 'big.csv'}}}\n")
+    out = tmp_path / "out"
+    assert main(["run", str(p), "--out", str(out), "--quiet"]) == 2
+    _one_line_error(capsys, "big.csv", msg)
+    assert not out.exists() or not any(out.iterdir())
+
+
+def test_a_too_long_pulse_names_the_key_the_user_wrote(tmp_path, capsys):
+    p = tmp_path / "pw.yaml"
+    p.write_text("duration_s: 0.2\nradar: {pulse_width_s: 0.01}\n")
+    assert main(["validate", str(p)]) == 2
+    err = _one_line_error(capsys, "radar.pulse_width_s:")
+    assert "radar: width:" not in err
+
+
+def test_sea_roughness_without_sea_reflect_is_refused(tmp_path, capsys):
+    p = tmp_path / "r.yaml"
+    p.write_text("duration_s: 0.2\nsea: {roughness: ament}\n")
+    assert main(["validate", str(p)]) == 2
+    _one_line_error(capsys, "sea.roughness: given ('ament') without sea.reflect: true")
+    p.write_text("duration_s: 0.2\nsea: {roughness: ament, reflect: true}\nbackend: image_method\n")
+    assert main(["validate", str(p)]) == 0
+    assert main(["validate", "paper_sea_state_4_clutter"]) == 0  # the packaged example no longer sets it
+
+
+def test_a_ship_beyond_the_radar_horizon_gets_a_notice():
+    from shipsim import config
+    from shipsim.pipeline import build
+
+    cfg = config.load(ROOT / "configs" / "default.yaml").override({"duration_s": 0.2})
+    assert not [n for n in build.plan(cfg).notices if "horizon" in n]
+    # 4/3 earth: sqrt(2 R_e 20 m) + sqrt(2 R_e h_top) = 18.4 km + 13.3 km for the LCU's top (10.4 m)
+    far = build.plan(cfg.override({"geometry": {"range_m": 60000}}))
+    (note,) = [n for n in far.notices if "horizon" in n]
+    re_eff = 4 / 3 * 6371e3
+    h_top = float(far.scatterers.positions[:, 2].max())
+    want = (np.sqrt(2 * re_eff * 20.0) + np.sqrt(2 * re_eff * h_top)) / 1e3
+    assert f"radar horizon {want:.1f} km" in note and "geometry.range_m" in note
+    near = build.plan(cfg.override({"geometry": {"range_m": 1000 * (want - 1)}}))
+    assert not [n for n in near.notices if "horizon" in n]
+
+
+def test_po_casts_the_sea_to_radar_half_of_a_sea_path_under_an_overhang(tmp_path):
+    """A deckhouse (box x in [-5, 5] m, z in [-2, 6] m) with a roof slab over the sea in front of it (x in [-15, -5],
+    z in [3, 3.5]); the radar 1000 m up at 1000 m (45 deg). A facet of the wall under the roof sees its sea point
+    (1 m in front of it, under the roof) but that point's ray up to the radar meets the roof: leg 1 is blocked."""
+    from shipsim import config
+    from shipsim.pipeline import build
+    from shipsim.ship.hull import box, combine
+    from shipsim.ship.mesh import write_ply
+
+    write_ply(tmp_path / "roof.ply", *combine([box((-5, -5, -2), (5, 5, 6)), box((-15, -5, 3), (-5, 5, 3.5))]))
+    (tmp_path / "pts.csv").write_text("x_m,y_m,z_m,rcs_m2\n0,0,1,10\n")
+    p = tmp_path / "roof.yaml"
+    p.write_text(f"duration_s: 0.1\nbackend: po\nsea: {{reflect: true}}\nradar: {{height_m: 1000, pulse_width_s: 1e-6}}"
+                 f"\ngeometry: {{range_m: 1000}}\nship: {{hull_mesh: {tmp_path / 'roof.ply'}, rao: closed_form, "
+                 f"scatterers: {tmp_path / 'pts.csv'}}}\n")
+    plan = build.plan(config.load(p))
+    be = plan.backend.cls(plan.backend.context)
+    R = np.eye(3)  # the ship's x axis away from the radar
+    vis = be.cast(np.array([1000.0, 0.0, 0.0]), R)
+    wall = (np.abs(be.cB[:, 0] + 5) < 1e-6) & (be.nB[:, 0] < -0.99) & (be.cB[:, 2] > 0.5) & (be.cB[:, 2] < 2.0) \
+        & (np.abs(be.cB[:, 1]) < 4)
+    assert wall.sum() >= 4
+    assert not vis[wall, 1].any()
+    front = (np.abs(be.cB[:, 0] + 15) < 1e-6) & (be.nB[:, 0] < -0.99)  # the roof's own front: in the open
+    assert vis[front, 0].all()
+
+
+def test_a_short_run_with_figures_prints_no_degrees_of_freedom_warning(tmp_path, capsys):
+    p = tmp_path / "short.yaml"
+    p.write_text("duration_s: 0.5\n")
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        assert main(["run", str(p), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "Degrees of freedom" not in err and "RuntimeWarning" not in err
+    assert list((tmp_path / "out").glob("*.png"))

@@ -368,7 +368,8 @@ class PoBackend(Backend):
 
     def cast(self, ref, R, zmin=None):
         """Visibility of every facet's two legs for one pose: uint8 [F, 2] (leg 0 to the radar, 1 to its image):
-        facing the source, centroid above the sea, and no hull on the ray (module docstring). ``zmin`` [m]: in
+        facing the source, centroid above the sea, and no hull on the ray (module docstring; for leg 1 both halves,
+        facet -> sea point and sea point -> radar). ``zmin`` [m]: in
         waves, the lowest sea surface of the block (a facet above it less the largest facet edge may emerge)."""
         t0 = time.perf_counter()
         c = ref[None, :] + self.cB @ R.T
@@ -385,6 +386,14 @@ class PoBackend(Backend):
             else:  # up to the sea point: the ray descends from height c_z at rate -d_z
                 maxt = np.maximum(c[idx, 2], 0.0) / np.maximum(-d[idx, 2] / r[idx], 1e-300)
             hit = self.occluded(self.cB[idx] + self.offset * self.nB[idx], dB[idx], maxt)
+            if leg == 1:  # and the second half, sea point -> radar (the ray reflected at z = 0): an overhang over
+                ok = np.nonzero(~hit)[0]  # the sea (a flared bow, a deckhouse) blocks it
+                if ok.size:
+                    j = idx[ok]
+                    upB = (d[j] / r[j, None] * np.array([1.0, 1.0, -1.0])) @ R  # body frame: R^T d_reflected
+                    sea_pt = self.cB[j] + self.offset * self.nB[j] + maxt[ok, None] * dB[j]
+                    hit2 = self.occluded(sea_pt + self.offset * upB, upB, np.maximum(r[j] - maxt[ok], 0.0))
+                    hit[ok[hit2]] = True
             vis[idx[~hit], leg] = 1
         self.stats["casts"] += 1
         self.stats["cast_s"] += time.perf_counter() - t0

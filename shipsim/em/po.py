@@ -201,6 +201,30 @@ def subdivide(vertices, faces, max_edge):
     return t[order], p[order]
 
 
+def subdivided_count(vertices, faces, max_edge, limit):
+    """How many facets :func:`subdivide` makes of the mesh with ``max_edge`` [m] (the same longest-edge bisection,
+    counting only), or ``limit + 1`` as soon as it would exceed ``limit``: the work is bounded by ``limit``
+    triangles, whatever the mesh and ``max_edge``."""
+    if not max_edge > 0:
+        raise ValueError(f"max_edge: must be > 0, got {max_edge!r}")
+    tri = np.asarray(vertices, float)[np.asarray(faces)]
+    count = 0
+    while len(tri):
+        e = np.stack([np.linalg.norm(tri[:, 1] - tri[:, 0], axis=1), np.linalg.norm(tri[:, 2] - tri[:, 1], axis=1),
+                      np.linalg.norm(tri[:, 0] - tri[:, 2], axis=1)], axis=1)
+        big = e.max(axis=1) > max_edge
+        count += int(np.count_nonzero(~big))
+        if count + 2 * int(np.count_nonzero(big)) * bool(big.any()) > limit:  # each big one gives >= 2
+            return limit + 1
+        tri, e = tri[big], e[big]
+        k = np.argmax(e, axis=1)
+        i0 = np.arange(len(tri))
+        a, b, o = tri[i0, k], tri[i0, (k + 1) % 3], tri[i0, (k + 2) % 3]
+        mid = 0.5 * (a + b)
+        tri = np.concatenate([np.stack([a, mid, o], axis=1), np.stack([mid, b, o], axis=1)])
+    return count
+
+
 def default_max_edge(bandwidth):
     """The subdivision rule's default longest facet edge [m]: half the range resolution, c / (4 B)."""
     from ..constants import C0

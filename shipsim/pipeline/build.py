@@ -65,6 +65,11 @@ def build_spectrum(sea):
 _HULLS = {}
 
 
+#: most faces of a user's hull mesh (docs/errors.md): the hull model's hydrostatics and waterline took 85 s for a
+#: 500 000-face triangle soup here; ship-size hulls need far fewer (the LCU 1610's mesh has 112, a BEM solve at most 5000 panels)
+MAX_HULL_FACES = 200_000
+
+
 def build_hull(ship, scene=None):
     """The run's :class:`shipsim.ship.model.HullModel` from the ``ship`` section (``ship.hull``, ``ship.loading``,
     ``ship.parametric``, and the particulars a hull is rebuilt with: docs/ship-model.md); ``scene``: the run's
@@ -90,6 +95,12 @@ def build_hull(ship, scene=None):
     if key in _HULLS:
         return _HULLS[key]
     if kind == "mesh":
+        from ..ship.mesh import mesh_counts
+
+        nf = _as_config_error("ship.hull", mesh_counts, path)[1]  # from the header, before the mesh is read
+        if nf > MAX_HULL_FACES:
+            raise ConfigError(f"ship.hull: {path}: {nf} faces, above the limit {MAX_HULL_FACES} of a hull mesh (its "
+                              "hydrostatics take ~0.2 ms a face); decimate the mesh")
         model = _as_config_error("ship.hull", hm.from_mesh, path, gm=ship.gm_m)
     elif kind == "lcu1610":
         model = hm.lcu1610(ship.loading)
@@ -186,6 +197,10 @@ def bem_raos(ship, part, model):
     cached = bem.cached_bem_table(mesh, part, speeds=bem.DEFAULT_SPEEDS, **loading)
     if cached is not None:
         return cached
+    try:  # the solve's size, before anything solves (a 40 km hull, a 5-million-face mesh)
+        bem.check_bem_work(*mesh, where="ship.hull_mesh" if ship.hull_file else "ship.hull")
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
     if importlib.util.find_spec("capytaine") is None:
         what = f"the hull {ship.hull_file}" if ship.hull_file else f"the {model.name} hull and this loading"
         raise ConfigError(f"ship.rao: 'bem' for {what} needs a BEM solve, and Capytaine is not installed: "
@@ -215,15 +230,33 @@ def build_radar(r):
     """:class:`shipsim.radar.radar.Radar` from the ``radar`` section (its pulse is checked here too)."""
     from ..radar.radar import Radar, db_to_lin
 
-    radar = _as_config_error("radar", Radar, position=(0.0, 0.0, float(r.height_m)), carrier=float(r.carrier_hz),
-                             bandwidth=float(r.bandwidth_hz), prf=float(r.prf_hz), pulse_width=float(r.pulse_width_s),
-                             fs=float(r.sampling_rate_hz), peak_power=float(r.peak_power_w),
-                             gain=db_to_lin(r.antenna_gain_db), losses=db_to_lin(r.losses_db),
-                             noise_figure=db_to_lin(r.noise_figure_db), temperature=float(r.temperature_k),
-                             window=r.window, edge_fraction=float(r.pulse_edge_fraction),
-                             floor_db=float(r.sidelobe_floor_db))
-    _as_config_error("radar", lambda: radar.pulse.response_table)
+    def named(fn):  # a ValueError naming a Radar/LFMPulse parameter becomes one naming the key the user wrote
+        try:
+            return fn()
+        except ConfigError:
+            raise
+        except ValueError as e:
+            name, sep, rest = str(e).partition(":")
+            key = _RADAR_KEYS.get(name.strip()) if sep else None
+            raise ConfigError(f"{key}:{rest}" if key else f"radar: {e}") from None
+
+    radar = named(lambda: Radar(position=(0.0, 0.0, float(r.height_m)), carrier=float(r.carrier_hz),
+                                bandwidth=float(r.bandwidth_hz), prf=float(r.prf_hz),
+                                pulse_width=float(r.pulse_width_s), fs=float(r.sampling_rate_hz),
+                                peak_power=float(r.peak_power_w), gain=db_to_lin(r.antenna_gain_db),
+                                losses=db_to_lin(r.losses_db), noise_figure=db_to_lin(r.noise_figure_db),
+                                temperature=float(r.temperature_k), window=r.window,
+                                edge_fraction=float(r.pulse_edge_fraction), floor_db=float(r.sidelobe_floor_db)))
+    named(lambda: radar.pulse.response_table)
     return radar
+
+
+#: the radar section's keys by the parameter names of Radar and LFMPulse (errors name the key the user wrote)
+_RADAR_KEYS = {"width": "radar.pulse_width_s", "pulse_width": "radar.pulse_width_s", "bandwidth": "radar.bandwidth_hz",
+               "fs": "radar.sampling_rate_hz", "carrier": "radar.carrier_hz", "prf": "radar.prf_hz",
+               "window": "radar.window", "edge_fraction": "radar.pulse_edge_fraction",
+               "floor_db": "radar.sidelobe_floor_db", "peak_power": "radar.peak_power_w",
+               "temperature": "radar.temperature_k", "position": "radar.height_m"}
 
 
 def build_sea_surface(sea, carrier, polarization="V", hs=0.0):
@@ -263,6 +296,25 @@ def build_clutter(cfg, radar, window, track, scat, spectrum):
         warnings.simplefilter("always")
         cells = _as_config_error("sea.clutter", build_cells, inputs, radar, window, track, scat, hs, ss)
     return cells, [str(w.message) for w in caught]
+
+
+#: effective earth radius [m] for the radar horizon: 4/3 of the mean 6371 km (standard refraction)
+EARTH_RADIUS_EFFECTIVE_M = 4.0 / 3.0 * 6371.0e3
+
+
+def horizon_notice(radar, track, scat, t):
+    """[notice] when the ship's highest point lies beyond the radar horizon over the whole track, else []: the
+    4/3-earth horizon sqrt(2 R_e h_radar) + sqrt(2 R_e h_top) [m] (``h_top`` the highest scatterer above the sea
+    [m]). The simulation has a flat earth, so its echoes there are not what such a radar would see."""
+    h_r = max(float(radar.position[2]), 0.0)
+    h_t = max(float(np.max(scat.positions[:, 2])), 0.0)
+    horizon = math.sqrt(2 * EARTH_RADIUS_EFFECTIVE_M * h_r) + math.sqrt(2 * EARTH_RADIUS_EFFECTIVE_M * h_t)
+    r = np.linalg.norm(track.mean_position(t) - np.asarray(radar.position)[None, :], axis=1)
+    if float(r.min()) <= horizon:
+        return []
+    return [f"geometry.range_m: the ship ({float(r.min()) / 1e3:.1f} km) is beyond the radar horizon "
+            f"{horizon / 1e3:.1f} km (4/3 earth; radar {h_r:g} m up, ship's top {h_t:.1f} m): a real radar would "
+            "not see it (this flat-earth run still computes its free-space echoes)"]
 
 
 def receive_window(cfg, track, radar, scat, t, block=None):
@@ -462,6 +514,7 @@ def plan(cfg, to_file=False):
     npulses = cfg.num_pulses
     t = np.arange(npulses) / radar.prf
     window = receive_window(cfg, track, radar, scat, t)
+    notices += horizon_notice(radar, track, scat, t)
     pr = cfg.processing
     rb = pr.range_bins
     if isinstance(rb, int) and not (0 <= rb < window.num_bins):

@@ -35,6 +35,13 @@ def warn_submerged(s, stacklevel=3):
     return n
 
 
+#: largest RCS of one point [m^2] (70 dBsm: a whole large ship is 40-60 dBsm): a value above it is a units error,
+#: and 1e300 made the echo amplitudes overflow to NaN
+MAX_POINT_RCS_M2 = 1.0e7
+#: largest body-frame coordinate of a point [m] (a ship is at most ~500 m long)
+MAX_POINT_OFFSET_M = 1.0e4
+
+
 @dataclass
 class ScattererSet:
     """Point scatterers. ``positions`` [m] shape [N, 3] in the body frame, ``rcs`` [m^2] shape [N],
@@ -65,6 +72,15 @@ class ScattererSet:
             raise ConfigError(f"{self.source or 'scatterers'}: positions and RCS must be finite")
         if np.any(self.rcs < 0):
             raise ConfigError(f"{self.source or 'scatterers'}: RCS must be >= 0 m^2, got min {self.rcs.min()!r}")
+        if np.any(self.rcs > MAX_POINT_RCS_M2):
+            i = int(np.argmax(self.rcs))
+            raise ConfigError(f"{self.source or 'scatterers'}: point {i} ({self.labels[i] if self.labels else 'point'})"
+                              f": RCS must be <= {MAX_POINT_RCS_M2:g} m^2 (70 dBsm, above any ship's), got "
+                              f"{self.rcs[i]!r}")
+        far = np.abs(self.positions).max()
+        if far > MAX_POINT_OFFSET_M:
+            raise ConfigError(f"{self.source or 'scatterers'}: positions must be within {MAX_POINT_OFFSET_M:g} m of "
+                              f"the ship's reference point (body frame), got a coordinate {far!r}")
         if not self.labels:
             self.labels = ["point"] * self.rcs.size
         if self.normals is not None:

@@ -40,7 +40,8 @@ def write_rao_table(path, omega, heading, values, *, speeds=None, header=None):
 
     ``omega`` [Nw] rad/s, ``heading`` [Nh] encounter angles [rad]; ``values``: dict DOF -> complex [Nh, Nw], or
     with ``speeds`` [Ns] m/s a list of such dicts (one per speed; a ``speed_m_s`` column is written).
-    ``header``: dict written as ``# key: value`` provenance lines."""
+    ``header``: dict written as ``# key: value`` provenance lines; a ``content_sha256`` key in it is written as
+    the SHA-256 of the lines after the header (the table; :func:`verified_table` checks it)."""
     path = Path(path)
     omega = np.asarray(omega, float)
     heading = np.asarray(heading, float)
@@ -66,6 +67,11 @@ def write_rao_table(path, omega, heading, values, *, speeds=None, header=None):
                     if speeds is not None:
                         row = [f"{speeds[si]:.6g}"] + row
                     lines.append(",".join(row))
+    if header and "content_sha256" in header:  # the hash of every line after the provenance header
+        nh = len(header)
+        digest = hashlib.sha256("\n".join(lines[nh:]).encode()).hexdigest()
+        lines = [f"# content_sha256: {digest}" if ln.startswith("# content_sha256:") else ln for ln in lines[:nh]] \
+            + lines[nh:]
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
     try:
@@ -183,15 +189,94 @@ def table_roll_period(path):
     return float(read_provenance(path)["roll_natural_period_s"])
 
 
+def verified_table(path, key):
+    """Whether the cached table at ``path`` is the one for cache ``key``: its provenance header names ``key`` as its
+    ``cache_key`` and its ``content_sha256`` is the SHA-256 of its table lines as read now (a table cut to its first
+    speed, with amplitudes zeroed or otherwise changed, or from an older shipsim without the hash, is not)."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return False
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines = lines[:-1]
+    nh = 0
+    while nh < len(lines) and lines[nh].startswith("#"):
+        nh += 1
+    head = {}
+    for ln in lines[:nh]:
+        k, sep, v = ln[1:].partition(":")
+        if sep:
+            head[k.strip()] = v.strip()
+    return (head.get("cache_key") == key
+            and head.get("content_sha256") == hashlib.sha256("\n".join(lines[nh:]).encode()).hexdigest())
+
+
+def cache_writable(folder):
+    """'' when the cache ``folder`` exists as a writable folder or can be made (its nearest existing ancestor is a
+    writable folder), else why not (one phrase)."""
+    q = Path(folder)
+    while not q.exists() and q != q.parent:
+        if q.is_symlink():
+            return f"{q} is a broken symbolic link"
+        q = q.parent
+    if not q.is_dir():
+        return f"{q} is a file, not a folder"
+    if not os.access(q, os.W_OK | os.X_OK):
+        return f"{q} is not writable"
+    return ""
+
+
+#: most panels of a BEM solve after refinement: the dense influence matrices are ~32 N^2 bytes (0.8 GB) and the
+#: solve time grows as N^2 (868 panels of the packaged LCU table: 117 s, 11 frequencies x 3 speeds)
+MAX_BEM_PANELS = 5000
+_PACKAGED_PANELS, _PACKAGED_SOLVE_S = 868, 117.5
+
+
+def estimate_panels(vertices, faces, max_panel_size=None, omega_max=None, g=G):
+    """(panels, panel size h [m], wetted area [m^2]): about how many panels :func:`shipsim.ship.meshops.wetted_hull`
+    makes of the hull, from its faces below the waterline without refining them: a face longer than 1.5 h becomes
+    about its area over that of an equilateral triangle of edge 0.95 h (the refinement's lattice), any other face
+    stays one panel."""
+    from ...ship.meshops import DEFAULT_OMEGA_MAX, REFINE_TRIGGER, clip_mesh, panel_size_rule
+
+    h = panel_size_rule(DEFAULT_OMEGA_MAX if omega_max is None else omega_max, g) if max_panel_size is None \
+        else float(max_panel_size)
+    v, f = clip_mesh(np.asarray(vertices, float), np.asarray(faces, np.int64))
+    if len(f) == 0:
+        return 0, h, 0.0
+    tri = v[f]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    elen = np.linalg.norm(tri[:, [1, 2, 0]] - tri, axis=2).max(axis=1)
+    cell = math.sqrt(3) / 4 * (0.95 * h) ** 2
+    big = elen > REFINE_TRIGGER * h
+    n = float(np.count_nonzero(~big)) + float(np.sum(np.maximum(1.0, np.ceil(area[big] / cell))))
+    return n, h, float(area.sum())
+
+
+def check_bem_work(vertices, faces, max_panel_size=None, where="ship.hull_mesh"):
+    """ValueError (one line starting with ``where``) when the BEM solve of this hull would take more than
+    :data:`MAX_BEM_PANELS` panels (:func:`estimate_panels`), with the memory and time it would need; the panel
+    count otherwise."""
+    n, h, area = estimate_panels(vertices, faces, max_panel_size)
+    if n > MAX_BEM_PANELS:
+        gb = 32 * n * n / 1e9
+        hours = _PACKAGED_SOLVE_S * (n / _PACKAGED_PANELS) ** 2 / 3600
+        raise ValueError(f"{where}: the BEM solve would take about {n:.3g} panels (wetted area {area:.4g} m^2 at "
+                         f"panel size {h:.3g} m), above the limit {MAX_BEM_PANELS}: about {gb:.3g} GB and "
+                         f"{hours:.3g} h; use a coarser mesh, a larger panel size, or a hull of ship size")
+    return int(n)
+
+
 def cached_bem_table(mesh, particulars=LCU_1610, *, omega=None, headings_deg=None, speeds=None,
                      max_panel_size=None, rho=RHO_SEAWATER, g=G, mass=None, gm=None, kg=None, radii=None,
                      roll_damping=None, lid=True, cache_folder=None):
     """The cached table :func:`bem_table` would return for these inputs, or None when the cache misses (no solve,
     no Capytaine needed)."""
-    path, *_ = _table_path(mesh, particulars, omega, headings_deg, speeds, cache_folder,
-                           max_panel_size=max_panel_size, rho=rho, g=g, mass=mass, gm=gm, kg=kg, radii=radii,
-                           roll_damping=roll_damping, lid=lid)
-    return load_rao_table(path) if path.is_file() else None
+    path, key, *_ = _table_path(mesh, particulars, omega, headings_deg, speeds, cache_folder,
+                                max_panel_size=max_panel_size, rho=rho, g=g, mass=mass, gm=gm, kg=kg, radii=radii,
+                                roll_damping=roll_damping, lid=lid)
+    return load_rao_table(path) if path.is_file() and verified_table(path, key) else None
 
 
 def bem_table(mesh, particulars=LCU_1610, *, omega=None, headings_deg=None, speeds=None, max_panel_size=None,
@@ -205,11 +290,26 @@ def bem_table(mesh, particulars=LCU_1610, *, omega=None, headings_deg=None, spee
     path, key, vertices, faces, (om, hd, sp) = _table_path(
         mesh, particulars, omega, headings_deg, speeds, cache_folder, max_panel_size=max_panel_size, rho=rho, g=g,
         mass=mass, gm=gm, kg=kg, radii=radii, roll_damping=roll_damping, lid=lid)
+    import warnings
+
     if cache and path.is_file():
-        return load_rao_table(path)
-    write_bem_table(path, vertices, faces, particulars, omega=om, headings_deg=hd, speeds=sp,
-                    max_panel_size=max_panel_size, rho=rho, g=g, mass=mass, gm=gm, kg=kg, radii=radii,
-                    roll_damping=roll_damping, lid=lid, n_threads=n_threads, extra_header={"cache_key": key})
+        if verified_table(path, key):
+            return load_rao_table(path)
+        warnings.warn(f"BEM cache: {path} does not verify (its key or content hash differs: cut, changed or "
+                      "foreign); solving again and replacing it", RuntimeWarning, stacklevel=2)
+    kw = dict(omega=om, headings_deg=hd, speeds=sp, max_panel_size=max_panel_size, rho=rho, g=g, mass=mass, gm=gm,
+              kg=kg, radii=radii, roll_damping=roll_damping, lid=lid, n_threads=n_threads,
+              extra_header={"cache_key": key, "content_sha256": None})
+    why = cache_writable(path.parent) if cache else "caching is off"
+    if why:  # checked before the solve, not after it
+        if cache:
+            warnings.warn(f"BEM cache: {why}; solving without caching (set SHIPSIM_CACHE_DIR to a writable folder)",
+                          RuntimeWarning, stacklevel=2)
+        with tempfile.TemporaryDirectory(prefix="shipsim_bem_") as d:
+            tmp = Path(d) / path.name
+            write_bem_table(tmp, vertices, faces, particulars, **kw)
+            return load_rao_table(tmp)
+    write_bem_table(path, vertices, faces, particulars, **kw)
     return load_rao_table(path)
 
 
