@@ -50,6 +50,12 @@ def _outputs(plan, out):
     files = {"result": out / f"{plan.name}.nc"}
     if plan.products.figures:
         files.update(figure_files(plan.name, out))
+        if plan.isar is not None:  # the ISAR figures (shipsim/isar/plots.py)
+            from .isar.plots import figure_names
+            from .isar.product import num_windows
+
+            files.update({f"isar_{k}": v for k, v in figure_names(plan.name, out, plan.case_names,
+                                                                  num_windows(plan.isar, plan.num_pulses)).items()})
     return files
 
 
@@ -123,6 +129,10 @@ def cmd_run(args):
 
             with io.ResultView(files["result"]) as ds:  # reads only what the figures draw
                 plotting.all_figures(ds, out, overwrite=args.overwrite, spectrum=res.spectrum, rao=res.rao)
+            if p.isar is not None:
+                from .isar.plots import run_figures
+
+                run_figures(res, out, overwrite=args.overwrite)
     _show_warnings(caught)
     print(f"shipsim: {p.name}: {res.info['num_pulses']} pulses x {res.info['num_range_bins']} range bins, "
           f"{res.info['num_scatterers']} scatterers, backend {p.backend.name}, "

@@ -554,3 +554,19 @@ def test_rid_formations_in_the_product(formation_):
     d = np.hypot((o["scatterer_range"][0] - o["range"][r]) / cell_r,
                  (o["scatterer_cross_range"][0] - o["doppler"][f] * scale) / cell_x)
     assert np.nanmin(d) < 1.0
+
+
+def test_shipsim_run_with_isar_draws_the_isar_figures(tmp_path):
+    import yaml
+
+    from shipsim import cli
+
+    d = {**SCENARIO, "duration_s": 2.0, "outputs": {"figures": True},
+         "isar": {"enabled": True, "selection": "sequence", "window_s": 1.0}}
+    sc = tmp_path / "s.yaml"
+    sc.write_text(yaml.safe_dump(d))
+    out = tmp_path / "out"
+    assert cli.main(["run", str(sc), "--out", str(out)]) == 0
+    for f in ("isar_small_isar_all.png", "isar_small_isar_selection_all.png", "isar_small_isar_sequence_all.png"):
+        assert (out / f).is_file(), f
+    assert cli.main(["run", str(sc), "--out", str(out)]) == 2  # every file refused before any pulse

@@ -127,6 +127,17 @@ def sequence_figure(data, coords, c, case_name, path, overwrite=False, max_panel
     return save_figure(fig, path, overwrite)
 
 
+def run_figures(result, out, overwrite=False):
+    """The ISAR figures of an in-memory run (:class:`shipsim.pipeline.run.RunResult` whose cases carry their ISAR
+    products), with the truth's |Omega_eff(t)| in the selection plot (``shipsim run`` with ``isar.enabled``)."""
+    from .command import _omega_t
+    from .product import result_arrays
+
+    coords, data = result_arrays([c.isar for c in result.cases], result.radar.wavelength)
+    omega_t = [_omega_t(result.plan, c.motion, c.motion_rate) for c in result.cases]
+    return isar_figures(data, coords, result.plan.case_names, result.plan.name, out, overwrite, omega_t)
+
+
 def isar_figures(data, coords, case_names, name, out, overwrite=False, omega_t=None):
     """Every ISAR figure of a result: the first window's image per case, the selection plot, and the sequence
     when there are several windows. ``omega_t``: optional per-case list of (t, |Omega_eff(t)|). Returns the files

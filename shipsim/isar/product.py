@@ -43,6 +43,14 @@ def doppler_bins(spec):
     return max(longest, min(4096, 2 * longest))
 
 
+def num_windows(spec, num_pulses):
+    """Images per case of a spec over a record of ``num_pulses``: a sequence's windows (at most ``max_windows``),
+    else 1."""
+    if spec.selection != "sequence":
+        return 1
+    return min(spec.max_windows, len(range(0, num_pulses - spec.window_pulses + 1, spec.hop_pulses)))
+
+
 def _autofocus(x, kind, search=False):
     """Phase error [rad] of window data ``x`` by the data-driven ``kind`` (zeros for 'none' and 'ideal', whose
     phase is applied beforehand); ``search``: within the window search, min_entropy is replaced by PGA."""
