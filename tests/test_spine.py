@@ -204,7 +204,8 @@ def test_layers_point_one_way():
         if m.endswith(".__main__"):  # a command-line entry point of its own
             continue
         if m.split(".")[1:2] and m.split(".")[1] in ("sea", "motion", "ship", "radar", "clutter", "em", "rt"):
-            bad = {t for t in ts if t.split(".")[1] in ("pipeline", "cli", "plotting", "sweep", "scenario")}
+            bad = {t for t in ts if t.count(".") >= 1 and t.split(".")[1] in ("pipeline", "cli", "plotting", "sweep",
+                                                                          "scenario")}
             assert not bad, (m, bad)
 
 
