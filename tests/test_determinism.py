@@ -126,3 +126,38 @@ def test_clutter_displacement_is_a_fixed_order_sum():
         ref += a.real[:, n:n + 1] * b.real[n][None, :] - a.imag[:, n:n + 1] * b.imag[n][None, :]
     np.testing.assert_array_equal(real_matmul(a, b), ref)
     np.testing.assert_allclose(real_matmul(a, b), (a @ b).real, rtol=0, atol=1e-10)
+
+
+SWEEP = """\
+name: det
+base:
+  duration_s: 0.5
+  seed: 3
+  sea: {spreading: cos2s, num_directions: 15}
+  processing: {spectrogram_length: 64, spectrogram_hop: 16, spectrogram_nfft: 64}
+grid:
+  sea.heading_deg: [30, 120]
+seeds: 1
+seed: 5
+products: [metrics, echo]
+executor: serial
+"""
+
+
+def test_a_serial_sweep_and_a_two_worker_sweep_give_the_same_store(tmp_path):
+    # 3000 wave components per member: the old BLAS product was threaded in the (unpinned) serial process and
+    # single-threaded in the pinned workers
+    pytest.importorskip("dask.distributed")
+    pytest.importorskip("zarr")
+    from shipsim.sweep import engine, spec, store
+
+    f = tmp_path / "det.yaml"
+    f.write_text(SWEEP)
+    engine.run_sweep(spec.load(f), tmp_path / "serial.zarr", log=lambda s: None)
+    engine.run_sweep(spec.load(f), tmp_path / "two.zarr", executor="local", workers=2, log=lambda s: None)
+    a, b = store.open_dataset(tmp_path / "serial.zarr"), store.open_dataset(tmp_path / "two.zarr")
+    assert bool(a["done"].all()) and bool(b["done"].all())
+    for name in ("metrics", "echo_re", "echo_im", "checksum"):
+        x, y = np.asarray(a[name].values), np.asarray(b[name].values)
+        assert np.array_equal(x.view(np.uint8) if x.dtype.kind == "f" else x,
+                              y.view(np.uint8) if y.dtype.kind == "f" else y), name
