@@ -277,7 +277,7 @@ def bench_startup(quick=False):
                 f" by the best run, {'met' if rm <= STARTUP_GOAL_RATIO else 'not met'} by the median")
 
     return [("python -c 'import numpy' (baseline)", "fresh process", best["numpy"], f"{spread('numpy')}; {load}"),
-            ("shipsim run paper_sea_state_4, NetCDF only", "3 cases x 5000 pulses x 100 scatterers", best["nofig"],
+            ("shipsim run paper_sea_state_4, NetCDF only", "3 cases x 5000 pulses, fresh process", best["nofig"],
              f"{spread('nofig')}; {ratio('nofig')}"),
             ("shipsim run paper_sea_state_4, NetCDF + 3 figures", "same", best["full"],
              f"{spread('full')}; {ratio('full')}")]
