@@ -284,8 +284,10 @@ def cmd_rao(args):
     over = {}
     for key, name, v in (("gm", "--gm-m", args.gm_m), ("roll_damping", "--roll-damping", args.roll_damping)):
         if v is not None:
-            if not math.isfinite(v) or v <= 0 or v > _RAO_BOUNDS[key]:
-                raise ShipsimError(f"{name}: must be a number > 0 and <= {_RAO_BOUNDS[key]:g}, got {v!r}")
+            if not math.isfinite(v) or v <= 0:
+                raise ShipsimError(f"{name}: must be a number > 0, got {v!r}")
+            if v > _RAO_BOUNDS[key]:
+                raise ShipsimError(f"{name}: must be <= {_RAO_BOUNDS[key]:g}, got {v!r}")
             over[key] = v
     mp = _rao_mass_properties(args)  # the hull's own mass, KG/GM and radii (a --mesh only)
     for k, (v, where) in mp.items():

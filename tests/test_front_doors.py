@@ -461,7 +461,7 @@ def _rao(tmp_path, *extra):
 
 
 @pytest.mark.parametrize("extra, msg", [
-    (["--gm-m", "1e308"], "--gm-m: must be a number > 0 and <= 100"),
+    (["--gm-m", "1e308"], "--gm-m: must be <= 100, got 1e+308"),
     (["--speeds-kn", "0,1e308"], "--speeds-kn: each speed must be <= 60 kn"),
     (["--max-panel-size", "0.001"], "--max-panel-size: the BEM solve would take about"),
 ])
