@@ -412,7 +412,11 @@ def test_po_run_doppler_and_envelope_against_free_space():
     base = {"duration_s": 1.0, "seed": 1, "radar": {"noise": False}, "outputs": {"range_doppler": False}}
     fs = scenario.run(config.validate({**base, "backend": "free_space"}))
     pm = scenario.run(config.validate({**base, "backend": "po"}))
-    np.testing.assert_allclose(pm.cases[0].doppler, fs.cases[0].doppler, rtol=1e-12, atol=1e-9)
+    # the mesh reports the point set's Doppler on every pulse; free space leaves it NaN where a point's lobe
+    # faces away (its gain is 0): equal wherever free space has it
+    seen = np.isfinite(fs.cases[0].doppler) & np.isfinite(pm.cases[0].doppler)
+    assert 0.2 < seen.mean() < 1.0
+    np.testing.assert_allclose(pm.cases[0].doppler[seen], fs.cases[0].doppler[seen], rtol=1e-12, atol=1e-9)
     x = pm.cases[0].echo.sum(axis=1)
     spec = np.abs(np.fft.fftshift(np.fft.fft(x * np.hanning(x.size)))) ** 2
     f = np.fft.fftshift(np.fft.fftfreq(x.size, 1 / 500.0))
@@ -438,15 +442,16 @@ def test_config_section_and_docs():
 
 def test_default_hull_rcs_converges_with_facet_subdivision():
     """RCS of the default hull (the PO backend at rest, shadowing included) against the facet size: the
-    specular lobes (bow, beams, stern) agree within 0.2 dB between the default 0.75 m facets and 0.375 m; the
-    coarse 3 m facets are off by up to ~1 dB there. (Off-specular, ~45 dB below the lobes, the binary per-facet
-    visibility makes the low levels move by several dB: stated in docs/models.md.)"""
+    specular lobes (the LCU's flat sides at the beams) agree within 0.2 dB between the default 0.75 m facets and
+    0.375 m; the coarse 3 m facets are further off there. (Off-specular -- the raked bow ramp and stern gate
+    return 25 dB below the beams -- the binary per-facet visibility makes the low levels move by a dB or more:
+    stated in docs/models.md.)"""
     from studies.mesh import rcs_vs_aspect
 
-    b = np.array([0.0, 90.0, 180.0, 270.0])
+    b = np.array([90.0, 270.0])
     fine = 10 * np.log10(rcs_vs_aspect(b, max_facet_m=0.375)[1])
     dflt = 10 * np.log10(rcs_vs_aspect(b)[1])
     coarse = 10 * np.log10(rcs_vs_aspect(b, max_facet_m=3.0)[1])
     assert np.max(np.abs(dflt - fine)) < 0.2
     assert np.max(np.abs(coarse - fine)) > np.max(np.abs(dflt - fine))  # the test can tell a coarse mesh
-    assert np.all(fine > 55.0)  # the flat bow, sides and transom: tens of dBsm at S band
+    assert np.all(fine > 55.0)  # the flat sides and bulwarks: tens of dBsm at S band

@@ -828,9 +828,12 @@ def from_mesh(path, gm=None, kg=None, mass=None, radii=None):
     particulars' GM, as the BEM of a mesh hull has always taken), radii 0.40 B, 0.25 L, 0.25 L unless given."""
     from ..motion.rao import LCU_1610
     from .hydrostatics import hydrostatics
-    from .mesh import read_hull_mesh
+    from .mesh import check_hull, read_hull_mesh
 
     v, f = read_hull_mesh(path)
+    # the mesh checks of every surface model (units, orientation) before anything is built from it: a hull in
+    # millimetres would otherwise reach the point builder (whose work grows with the hull's area)
+    v, f, _notes = check_hull(path, v, f)
     v = _f32(v)
     if gm is None and kg is None:
         gm = LCU_1610.gm
