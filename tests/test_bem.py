@@ -422,7 +422,7 @@ def test_default_run_uses_the_packaged_table_without_capytaine():
     ({"rao": "table"}, "ship.rao: 'table' needs ship.rao_table (a CSV file)"),
     ({"rao": "bem", "rao_table": "x.csv"},
      "ship.rao_table: given with ship.rao = 'bem'; give ship.rao: table, or drop rao_table"),
-    ({"draught_m": 1.5}, "ship.draught_m: applies to the closed-form RAOs, but ship.rao is 'bem'"),
+    ({"draught_m": 1.5}, "ship.draught_m: refused for ship.hull = 'lcu1610': the LCU 1610 is built as designed"),
     ({"rao": "bem", "roll_period_s": 5.0}, "ship.roll_period_s: applies to the closed-form RAOs"),
     ({"rao": "strip"}, "ship.rao: must be one of ['bem', 'closed_form', 'table'], got 'strip'"),
 ])
@@ -439,7 +439,7 @@ def test_rao_table_implies_table_source_and_closed_form_takes_particulars():
     from shipsim import config
 
     assert config.validate({"ship": {"rao_table": "x.csv"}}).ship.rao == "table"
-    assert config.validate({"ship": {"rao": "closed_form", "draught_m": 1.5}}).ship.draught_m == 1.5
+    assert config.validate({"ship": {"hull": "box", "rao": "closed_form", "draught_m": 1.5}}).ship.draught_m == 1.5
 
 
 def test_bem_run_of_a_user_hull_solves_once_then_hits_the_cache(tmp_path, monkeypatch):
