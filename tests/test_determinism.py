@@ -161,3 +161,26 @@ def test_a_serial_sweep_and_a_two_worker_sweep_give_the_same_store(tmp_path):
         x, y = np.asarray(a[name].values), np.asarray(b[name].values)
         assert np.array_equal(x.view(np.uint8) if x.dtype.kind == "f" else x,
                               y.view(np.uint8) if y.dtype.kind == "f" else y), name
+
+
+_BEM = """
+    import hashlib, numpy as np
+    from shipsim.motion.bem import solve
+    from shipsim.ship.hull import box
+    v, f = box((-12, -4, -1.5), (12, 4, 2.0))
+    om, chi, tables, info = solve.compute_raos(v, f, omega=[0.5, 1.0], headings_deg=[0.0, 90.0], max_panel_size=0.8)
+    h = hashlib.sha256()
+    for t in tables:
+        for d in sorted(t):
+            h.update(np.ascontiguousarray(t[d]).tobytes())
+    print(info["panels"], h.hexdigest())
+"""
+
+
+def test_a_bem_solve_is_bit_identical_with_1_and_2_threads():
+    # 1158 panels: a dense LU large enough for OpenBLAS to thread; the solved table is cached and used by every
+    # later run (before the solve was pinned, its hash differed between 1 and 2 threads)
+    pytest.importorskip("capytaine")
+    pytest.importorskip("threadpoolctl")
+    one, two = _run_in_subprocess(_BEM, 1), _run_in_subprocess(_BEM, 2)
+    assert one.split()[0] == "1158" and one == two

@@ -94,10 +94,30 @@ def capytaine_body(vertices, faces, *, symmetric=None, lid=True, omega_max=DEFAU
     return body, bool(symmetric)
 
 
+#: BLAS/OpenMP threads of a BEM solve (thread-count independent results; docs/errors.md)
+BEM_THREADS = 1
+
+
 def solve_bem(vertices, faces, omega, beta, *, rho=RHO_SEAWATER, g=G, symmetric=None, lid=True, n_threads=None):
     """Solve the radiation (6 dofs, omega grid plus 0 and inf) and diffraction (each beta [rad], Capytaine's
-    direction of travel) problems of a wetted hull. Returns :class:`BEMResult`."""
+    direction of travel) problems of a wetted hull. Returns :class:`BEMResult`.
+
+    ``n_threads`` None: one BLAS/OpenMP thread (through threadpoolctl, as Capytaine does for ``n_threads``): the
+    dense LU's last bits depend on the thread count (1158 panels: the tables of 1 and 2 OpenBLAS threads differ),
+    and a solved table is cached and used by every later run, so it must not. Without threadpoolctl the solve
+    runs with the process's threads and says so."""
     cpt = _need_capytaine()
+    if n_threads is None:
+        import importlib.util
+
+        if importlib.util.find_spec("threadpoolctl") is not None:
+            n_threads = BEM_THREADS
+        else:
+            import warnings
+
+            warnings.warn("BEM: threadpoolctl is not installed, so the solve runs with the process's BLAS threads "
+                          "and its last bits depend on their number: pip install threadpoolctl", RuntimeWarning,
+                          stacklevel=2)
     from capytaine.bem.airy_waves import froude_krylov_force
 
     omega = np.asarray(omega, float)
