@@ -371,12 +371,16 @@ def test_po_with_a_hull_of_too_many_faces_is_refused_from_its_header(tmp_path, c
 
 
 def test_a_bem_hull_of_40_km_is_refused_by_validate(tmp_path, capsys):
-    _box_ply(tmp_path / "huge.ply", (-20000, -15, -5), (20000, 15, 5))
-    p = tmp_path / "huge.yaml"
     (tmp_path / "pts.csv").write_text("x_m,y_m,z_m,rcs_m2\n0,0,1,10\n")
-    p.write_text(f"duration_s: 0.2\nship: {{hull_mesh: {tmp_path / 'huge.ply'}, scatterers: {tmp_path / 'pts.csv'}}}\n")
-    assert main(["validate", str(p)]) == 2
-    _one_line_error(capsys, "ship.hull_mesh: the BEM solve would take about", "above the limit 5000")
+    p = tmp_path / "huge.yaml"
+    # 40 km: refused (now by the hull's units check, before the BEM check); a 900 m x 60 m x 20 m barge is a ship
+    # size, but its solve would take ~180 000 panels: refused by the BEM work check, before anything solves
+    for lo, hi, msg in (((-20000, -15, -5), (20000, 15, 5), "huge.ply"),
+                        ((-450, -30, -20), (450, 30, 5), "ship.hull_mesh: the BEM solve would take about")):
+        _box_ply(tmp_path / "huge.ply", lo, hi)
+        p.write_text(f"duration_s: 0.2\nship: {{hull_mesh: {tmp_path / 'huge.ply'}, scatterers: {tmp_path / 'pts.csv'}}}\n")
+        assert main(["validate", str(p)]) == 2
+        _one_line_error(capsys, msg)
 
 
 def test_the_panel_estimate_is_the_refinement_within_15_percent():
