@@ -75,7 +75,9 @@ def test_four_paths_match_image_method(sea_setup):
     t, pos, vel, ref, R = _poses(scat, 4)
     pt = su.paths(be, t, pos, vel, ref, R)
     im = su.paths(ImageMethodBackend(su.ctx), t, pos, vel, ref, R)
-    high = np.tile(pos[..., 2] > 0.3, (1, 4))  # points near the water: see docs/models.md
+    # points near the water: see docs/models.md; and only paths the image method has (a point whose aspect lobe
+    # faces away from a leg's source returns nothing on that path, in both backends alike)
+    high = np.tile(pos[..., 2] > 0.3, (1, 4)) & (im.gain != 0)
     found = (pt.gain != 0) & high
     assert found.sum() >= 0.995 * high.sum()
     assert np.all(im.gain[found] != 0)
@@ -245,8 +247,10 @@ def test_wall_paths_found_with_image_theory_lengths_and_fresnel_gains(tmp_path, 
     # does not hide; the image method has no such paths
     X = 5080.0
     xml = _wall_scene(tmp_path, "wall", [[X, -150, -5], [X, 150, -5], [X, 150, 60], [X, -150, 60]], material)
+    # the box test hull: its 100 isotropic points (the LCU's own points carry aspect lobes, whose zeros would
+    # mix with the wall's visibility this test is about)
     cfg = config.validate({"backend": "sionna", "scene": str(xml), "sea": {"reflect": True},
-                           "sionna": {"retrace": "every"}})
+                           "sionna": {"retrace": "every"}, "ship": {"hull": "box"}})
     base = plan(cfg).scatterers.subset(np.arange(0, 100, 5))
     su = _Setup(cfg, base)
     su.ctx = BackendContext(su.radar, su.scat, su.plan.sea, str(xml), None, cfg.sionna)
@@ -295,7 +299,7 @@ def test_wall_hides_the_sea_legs_it_crosses(tmp_path):
     X, top = 4000.0, 4.0
     xml = _wall_scene(tmp_path, "breakwater", [[X, -300, -5], [X, 300, -5], [X, 300, top], [X, -300, top]])
     cfg = config.validate({"backend": "sionna", "scene": str(xml), "sea": {"reflect": True},
-                           "sionna": {"retrace": "every"}})
+                           "sionna": {"retrace": "every"}, "ship": {"hull": "box"}})  # isotropic points
     su = _Setup(cfg, plan(cfg).scatterers.subset(np.arange(0, 100, 3)))
     su.ctx = BackendContext(su.radar, su.scat, su.plan.sea, str(xml), None, cfg.sionna)
     be = SionnaBackend(su.ctx)
