@@ -13,7 +13,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from .errors import ShipsimError
+from .errors import ConfigError, ShipsimError
 
 
 def _check_out(out):
@@ -172,10 +172,12 @@ def cmd_plot(args):
     except Exception as e:  # noqa: BLE001 - any reader failure is a bad file
         raise ShipsimError(f"{path}: not a shipsim result file ({type(e).__name__})") from None
     with ds:
-        if "resolved_config_json" not in ds.attrs:
-            raise ShipsimError(f"{path}: not a shipsim result file (no resolved_config_json attribute)")
+        plotting.check_result(ds, path)  # what the figures need, before anything is drawn
         out = _check_out(args.out or path.parent)
-        files = plotting.all_figures(ds, out, overwrite=args.overwrite)
+        try:
+            files = plotting.all_figures(ds, out, overwrite=args.overwrite)
+        except ConfigError as e:  # the sea figure rebuilds the sea and RAOs from the stored scenario
+            raise ShipsimError(f"{path}: its resolved scenario does not validate: {e}") from None
     for p in files.values():
         print(f"  wrote {p}")
     return 0

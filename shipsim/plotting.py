@@ -110,6 +110,45 @@ def _config(ds):
     return json.loads(ds.attrs["resolved_config_json"])
 
 
+#: what the figures read from a result file: its variables, and the keys of its resolved scenario
+FIGURE_VARIABLES = ("case", "slow_time", "range", "doppler", "frame", "motion", "spectrogram", "doppler_analytic",
+                    "micro_doppler_extent", "echo_re", "echo_im")
+FIGURE_CONFIG_KEYS = ("name", "seed", "sea.sea_state", "sea.heading_deg", "ship.speed_kn")
+
+
+def check_result(ds, path):
+    """Refuse a file the figures cannot draw, in one line naming ``path`` and what is missing or wrong (a NetCDF
+    file of another program, a result with a variable removed, a damaged resolved-scenario attribute), before
+    anything is drawn; returns the resolved scenario (dict). ``ds``: a Dataset or :class:`shipsim.io.ResultView`.
+    Raises :class:`shipsim.errors.ShipsimError`."""
+    import json
+
+    from .errors import ShipsimError
+
+    raw = ds.attrs.get("resolved_config_json")
+    if raw is None:
+        raise ShipsimError(f"{path}: not a shipsim result file (no resolved_config_json attribute)")
+    try:
+        cfg = json.loads(raw.decode() if isinstance(raw, bytes) else str(raw))
+    except (ValueError, UnicodeDecodeError):
+        raise ShipsimError(f"{path}: its resolved_config_json attribute is not JSON (a damaged or foreign "
+                           "file)") from None
+    if not isinstance(cfg, dict):
+        raise ShipsimError(f"{path}: its resolved_config_json attribute is not a mapping (a damaged or foreign file)")
+    for key in FIGURE_CONFIG_KEYS:
+        node = cfg
+        for part in key.split("."):
+            if not isinstance(node, dict) or part not in node:
+                raise ShipsimError(f"{path}: its resolved scenario (resolved_config_json) has no {key}: not a "
+                                   "complete shipsim result")
+            node = node[part]
+    missing = [v for v in FIGURE_VARIABLES if v not in ds]
+    if missing:
+        raise ShipsimError(f"{path}: no {', '.join(missing)} variable{'s' if len(missing) > 1 else ''}: not a "
+                           "complete shipsim result (the figures draw them)")
+    return cfg
+
+
 def _spec_panel(ax, ds, k, title, dyn_db=40.0, legend=True, xlabel=True):
     """Spectrogram of case ``k`` in dB relative to its own peak, the analytic micro-Doppler of the three
     scatterers of largest spread overlaid (white; named in a legend when ``legend``); the time axis labelled when
