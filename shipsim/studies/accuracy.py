@@ -74,7 +74,7 @@ def worker(opts_json, out_path, duration):
 
 
 def bench_accuracy(args):
-    duration = 2.0 if getattr(args, "quick", False) else 10.0
+    duration = 0.4 if getattr(args, "quick", False) else 10.0  # quick: a smoke run of every method (tests)
     tmp = Path(tempfile.mkdtemp(prefix="shipsim_acc_"))
     done = {}
     for i, (name, opts, _) in enumerate(METHODS):
