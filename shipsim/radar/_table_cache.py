@@ -7,120 +7,63 @@ fractional delays), reading it back about 1 ms.
   FFT) and shipsim's; a change to any of them is a different file.
 * **Where**: ``$SHIPSIM_CACHE_DIR/response_tables``, else ``~/.cache/shipsim/response_tables`` (``XDG_CACHE_HOME``
   honoured); one file per key.
-* **Written atomically** (a temporary file in the same folder, then ``os.replace``), **verified on read**: a
-  magic line, the key, the table's length and M and oversampling, and a SHA-256 of all of them and the data. A
+* **Written atomically, verified on read** by :mod:`shipsim.cache` (a magic line, the key, each array's dtype and
+  shape, a SHA-256 of all of it and the data), and the table's length checked against M and the oversampling. A
   file that fails any check (truncated, damaged, another key) is ignored and the table recomputed and written
   again. A cache folder that cannot be made or written to is skipped: the run goes on with the computed table.
 """
 
 from __future__ import annotations
 
-import hashlib
+import dataclasses
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 
-#: first bytes of a cache file (format version 1)
-MAGIC = b"shipsim-response-table-1\n"
+from .. import cache
+
+#: the cache namespace (a folder under the cache root)
+NAMESPACE = "response_tables"
 _SOURCES = ("waveform.py", "dsp.py")
 _code_digest = None
 
 
 def cache_dir():
     """The cache folder: $SHIPSIM_CACHE_DIR/response_tables, else ~/.cache/shipsim/response_tables."""
-    env = os.environ.get("SHIPSIM_CACHE_DIR")
-    if env:
-        return Path(env).expanduser() / "response_tables"
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "shipsim" / "response_tables"
+    return cache.root() / NAMESPACE
 
 
 def _code():
     """SHA-256 of the code that computes the table (read once per process)."""
     global _code_digest
     if _code_digest is None:
-        h = hashlib.sha256()
         here = Path(__file__).parent
-        for name in _SOURCES:
-            h.update((here / name).read_bytes())
-        _code_digest = h.hexdigest()
+        _code_digest = cache.code_digest(*(here / name for name in _SOURCES))
     return _code_digest
 
 
 def key(pulse):
-    """Hex key of a pulse's table: its type and every field value, the table code, numpy and shipsim."""
-    import dataclasses
-
-    from .. import __version__
-
+    """Hex key of a pulse's table: its type and every field value (``repr``), the table code, numpy and shipsim."""
     fields = {f.name: repr(getattr(pulse, f.name)) for f in dataclasses.fields(pulse)}
-    text = json.dumps({"type": type(pulse).__qualname__, "fields": fields, "code": _code(),
-                       "numpy": np.__version__, "shipsim": __version__}, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
-def _path(k):
-    return cache_dir() / f"{k}.bin"
-
-
-def _encode(k, table, m, os_):
-    head = json.dumps({"key": k, "n": int(table.size), "m": int(m), "os": int(os_)}).encode()
-    data = np.ascontiguousarray(table, dtype="<c16").tobytes()
-    body = len(head).to_bytes(4, "little") + head + data
-    return MAGIC + hashlib.sha256(body).digest() + body
-
-
-def _decode(k, blob):
-    """(table, M, os) from a cache file's bytes, or None when anything does not check out."""
-    try:
-        if not blob.startswith(MAGIC):
-            return None
-        digest, body = blob[len(MAGIC):len(MAGIC) + 32], blob[len(MAGIC) + 32:]
-        if len(digest) != 32 or hashlib.sha256(body).digest() != digest:
-            return None
-        nh = int.from_bytes(body[:4], "little")
-        head = json.loads(body[4:4 + nh].decode())
-        data = body[4 + nh:]
-        n, m, os_ = int(head["n"]), int(head["m"]), int(head["os"])
-        if head["key"] != k or len(data) != 16 * n or n != 2 * m * os_ + 1:
-            return None
-        table = np.frombuffer(bytearray(data), dtype="<c16").astype(np.complex128, copy=False)
-        return table, m, os_
-    except Exception:  # noqa: BLE001 - any damage is a miss
-        return None
+    return cache.key_of({"type": type(pulse).__qualname__, "fields": json.dumps(fields, sort_keys=True),
+                         "code": _code()})
 
 
 def load(pulse):
     """The cached (table, M, os) of ``pulse``, or None (no file, unreadable or failing a check)."""
-    k = key(pulse)
-    try:
-        blob = _path(k).read_bytes()
-    except OSError:
+    hit = cache.load(NAMESPACE, key(pulse))
+    if hit is None or set(hit) != {"table", "m", "os"}:
         return None
-    return _decode(k, blob)
+    table, m, os_ = hit["table"], int(hit["m"]), int(hit["os"])
+    if table.dtype != np.complex128 or table.ndim != 1 or table.size != 2 * m * os_ + 1:
+        return None
+    return np.array(table), m, os_
 
 
 def store(pulse, value):
     """Write (table, M, os) of ``pulse`` atomically; returns the path, or None when the folder cannot be
     written (never raises on a file-system error)."""
-    import tempfile
-
-    k = key(pulse)
-    path = _path(k)
-    tmp = None
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        with os.fdopen(fd, "wb") as f:
-            f.write(_encode(k, *value))
-        os.replace(tmp, path)
-        return path
-    except OSError:
-        if tmp is not None:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-        return None
+    table, m, os_ = value
+    return cache.store(NAMESPACE, key(pulse), {"table": np.asarray(table, np.complex128), "m": np.array(int(m)),
+                                               "os": np.array(int(os_))})

@@ -1,4 +1,5 @@
-"""Triangle mesh of the LCU 1610 landing craft in the body frame (x forward, y port, z up, waterline z = 0).
+"""The box test hull (``ship.hull: box``, the earlier stand-in for the LCU 1610) in the body frame (x forward, y
+port, z up, waterline z = 0), and the sea plane of the ray tracer's scene.
 
 Closed boxes, consistent with :func:`shipsim.ship.scatterers.landing_craft_scatterers`: the hull from keel
 (z = -T) to the wing-wall tops (z = 2.8 m) over the waterline length, the raised bow ramp, the starboard-aft
@@ -10,23 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-
-def box(lo, hi):
-    """Closed axis-aligned box: (vertices [8, 3], faces [12, 3]) with outward normals."""
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    v = np.array([[(hi if i & 1 else lo)[0], (hi if i & 2 else lo)[1], (hi if i & 4 else lo)[2]] for i in range(8)])
-    f = np.array([[0, 2, 3], [0, 3, 1], [4, 5, 7], [4, 7, 6], [0, 1, 5], [0, 5, 4],
-                  [2, 6, 7], [2, 7, 3], [0, 4, 6], [0, 6, 2], [1, 3, 7], [1, 7, 5]])
-    return v, f
-
-
-def combine(parts):
-    vs, fs, n = [], [], 0
-    for v, f in parts:
-        vs.append(v)
-        fs.append(f + n)
-        n += len(v)
-    return np.concatenate(vs), np.concatenate(fs)
+from .model import box, combine  # noqa: F401 - the mesh primitives have one home (shipsim.ship.model)
 
 
 def landing_craft_hull(length_overall=41.1, beam=8.8, draught=1.9):
