@@ -87,7 +87,7 @@ class WaveField:
                          (self.k * self.ky)[keep], amp[keep], np.angle(self.c[keep]), out)
         return out
 
-    def elevation_near(self, t, positions, velocities, sigma, margin=9.0, stride=32, interp=None):
+    def elevation_near(self, t, positions, velocities, sigma, margin=9.0, stride=16, interp=None):
         """:meth:`elevation` at the points that can come near the water line, ``-inf`` at those that cannot: [m]
         [P, M] for earth ``positions`` [m] and ``velocities`` [m/s] [P, M, 3] at times ``t`` [s] [P].
 
