@@ -165,13 +165,7 @@ def cmd_plot(args):
     from . import io, plotting
 
     path = Path(args.result)
-    if not path.is_file():
-        raise ShipsimError(f"{path}: result file not found")
-    try:
-        ds = io.ResultView(path)
-    except Exception as e:  # noqa: BLE001 - any reader failure is a bad file
-        raise ShipsimError(f"{path}: not a shipsim result file ({type(e).__name__})") from None
-    with ds:
+    with io.open_result(path) as ds:
         plotting.check_result(ds, path)  # what the figures need, before anything is drawn
         out = _check_out(args.out or path.parent)
         try:

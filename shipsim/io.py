@@ -538,8 +538,19 @@ class ResultView:
 
 
 def open_result(path):
-    """Open a result file read-only (:class:`ResultView`; a context manager, data read when indexed)."""
-    return ResultView(path)
+    """Open a result file read-only (:class:`ResultView`; a context manager, data read when indexed). A missing or
+    unreadable file is one line: :class:`shipsim.errors.ShipsimError` naming it (the command line's rule)."""
+    from pathlib import Path
+
+    from .errors import ShipsimError
+
+    path = Path(path)
+    if not path.is_file():
+        raise ShipsimError(f"{path}: result file not found")
+    try:
+        return ResultView(path)
+    except Exception as e:  # noqa: BLE001 - any reader failure is a bad file
+        raise ShipsimError(f"{path}: not a shipsim result file ({type(e).__name__})") from None
 
 
 def read_result(path):

@@ -130,13 +130,7 @@ def from_result(args, path, out):
     from ..pipeline import build
     from .product import isar_case
 
-    if not path.is_file():
-        raise ShipsimError(f"{path}: result file not found")
-    try:
-        view = io.ResultView(path)
-    except Exception as e:  # noqa: BLE001 - any reader failure is a bad file
-        raise ShipsimError(f"{path}: not a shipsim result file ({type(e).__name__})") from None
-    with view:
+    with io.open_result(path) as view:
         if "resolved_config_json" not in view.attrs:
             raise ShipsimError(f"{path}: not a shipsim result file (no resolved_config_json attribute)")
         if "echo_re" not in view:
