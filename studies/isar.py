@@ -8,13 +8,16 @@ The ship is the default LCU 1610 (its hull and the points derived from it, free-
 with bow seas from starboard (heading 45 deg). Each record is run once; every compensation is applied to the same
 echoes (:func:`shipsim.isar.product.isar_case`).
 
-Length from the image: the range profile (the image summed over Doppler, after the noise is taken out: only pixels
-10x above the image's median, less that median) spans, between the centres of its first and last cells above
--20 dB of its peak, R_ext = L |cos a| + B |sin a| for a box of length L and beam B seen at aspect a (the angle
-between the bow and the line of sight, known from the track); the estimate is L_est = (R_ext - B |sin a|) / |cos a|
-with the beam B = 8.8 m of the class, which needs |cos a| well above 0: an error dR in R_ext (or in the box model
-of the ship's outline) is dR / |cos a| in L (11.5 dR at 85 deg), and near broadside the length lies across the
-line of sight, where only a top view's cross-range axis would hold it.
+Length from the image (shipsim.isar.extent): the range profile (the image summed over Doppler, after the noise is
+taken out: only pixels 10x above the image's median, less that median) spans, between its first and last cells
+above -20 dB of its peak, the scatterers' range extent plus the point response's half-width at each end (1.65 m in
+all for two scatterers at the peak's level, with the hann-weighted 300 MHz pulse); each end is placed instead where
+the processing's own point response (its window, bandwidth and sampling) passes through the two outermost cells, so
+R_ext is the scatterers' extent. For a box of length L and beam B seen at aspect a (the angle between the bow and
+the line of sight, known from the track) R_ext = L |cos a| + B |sin a|, so L_est = (R_ext - B |sin a|) / |cos a|
+with the beam B = 8.8 m of the class, which needs |cos a| well above 0: an error dR in R_ext (or in the box model of
+the ship's outline) is dR / |cos a| in L (11.5 dR at 85 deg), and near broadside the length lies across the line of
+sight, where only a top view's cross-range axis would hold it.
 """
 
 from __future__ import annotations
@@ -66,27 +69,27 @@ def _series(plan, c):
     return MotionSeries(plan.t, c.motion, c.motion_rate, np.zeros_like(c.motion), tuple(c.dofs))
 
 
-def length_from_image(image, ranges, aspect, below_db=20.0, beam=BEAM, noise_factor=10.0):
-    """(range extent [m], length estimate [m]) of an ISAR image [F, K] (module docstring): the noise out first
-    (pixels above ``noise_factor`` x the image's median, less the median; summed over its 1000 Doppler cells the
-    noise otherwise lifts a profile's far cells above -20 dB), then the extent between the centres of the first
-    and last range cells above ``below_db`` under the profile's peak."""
-    img = np.asarray(image, float)
-    med = float(np.median(img))
-    prof = np.where(img > noise_factor * med, img - med, 0.0).sum(axis=0)
-    above = np.flatnonzero(prof >= prof.max() * 10 ** (-below_db / 10))
-    ext = float(ranges[above.max()] - ranges[above.min()])
-    return ext, length_from_extent(ext, aspect, beam)
+def length_from_image(image, ranges, aspect, response=None, below_db=20.0, beam=BEAM):
+    """(range extent [m], length estimate [m]) of an ISAR image [F, K] on ``ranges`` [m] [K] at ``aspect`` [rad]
+    (module docstring): :func:`shipsim.isar.extent.range_extent` of its noise-cleaned profile, corrected for the
+    point ``response`` (:func:`shipsim.isar.extent.response_power`; None: uncorrected, the centres of the outermost
+    cells above ``below_db``)."""
+    from shipsim.isar import extent
+
+    ext, _ = extent.range_extent(extent.range_profile(image), ranges, below_db, response)
+    return ext, extent.length_from_extent(ext, aspect, beam)
 
 
 def length_from_extent(ext, aspect, beam=BEAM):
     """L = (R_ext - B |sin a|) / |cos a| [m] of a range extent ``ext`` [m] at ``aspect`` [rad] (module docstring)."""
-    ca, sa = abs(math.cos(aspect)), abs(math.sin(aspect))
-    return (ext - beam * sa) / ca if ca > 0.05 else math.nan
+    from shipsim.isar import extent
+
+    return extent.length_from_extent(ext, aspect, beam)
 
 
 def run(out, quick=False):
     """Run the study; write the figures and return the markdown section."""
+    from shipsim.isar.extent import half_width, response_power
     from shipsim.isar.plots import _draw_image
     from shipsim.isar.product import result_arrays
     from shipsim.isar.truth import VIEW_TYPES
@@ -102,11 +105,12 @@ def run(out, quick=False):
             plan = build.plan(scenario(ss, course, duration))
             res = run_plan(None, plan=plan)
             aspect = math.radians(180.0 - course)
+            resp = response_power(plan.radar.pulse)
             for name, (al, af) in COMPENSATIONS.items():
                 if quick and af == "min_entropy":
                     continue
                 o = _isar(plan, res, dataclasses.replace(plan.isar, range_alignment=al, autofocus=af))
-                ext, est = length_from_image(o["image"][0], o["range"], aspect)
+                ext, est = length_from_image(o["image"][0], o["range"], aspect, resp)
                 rows.append(dict(ss=ss, aspect=label, comp=name, start=o["start_s"][0], length=o["length_s"][0],
                                  view=VIEW_TYPES[int(o["view"][0])], om=o["omega_eff_truth"][0],
                                  om_data=o["omega_eff_data"][0], ic0=o["contrast_unfocused"][0],
@@ -120,14 +124,17 @@ def run(out, quick=False):
                     panels.append((f"SS{ss}, {label.split(' (')[0]}, {name}", result_arrays([o], plan.radar.wavelength)))
     # the length over aspect (sea state 4, the motion rule's window)
     lengths = []
+    width20, width3 = half_width(resp, 20.0), half_width(resp, 3.0)
     for aspect_deg in ((25, 65) if quick else (5, 25, 45, 65, 85)):
         plan = build.plan(scenario(4, 180.0 - aspect_deg, duration))
         res = run_plan(None, plan=plan)
+        resp = response_power(plan.radar.pulse)
         for name, (al, af) in (("ideal (truth)", ("ideal", "ideal")), ("correlation + PGA", ("correlation", "pga"))):
             o = _isar(plan, res, dataclasses.replace(plan.isar, range_alignment=al, autofocus=af))
-            ext, est = length_from_image(o["image"][0], o["range"], math.radians(aspect_deg))
+            ext0, est0 = length_from_image(o["image"][0], o["range"], math.radians(aspect_deg))
+            ext, est = length_from_image(o["image"][0], o["range"], math.radians(aspect_deg), resp)
             pts = float(np.ptp(o["scatterer_range"][0]))  # the truth: the points' own range extent
-            lengths.append(dict(aspect=aspect_deg, comp=name, ext=ext, est=est, pts=pts,
+            lengths.append(dict(aspect=aspect_deg, comp=name, ext0=ext0, est0=est0, ext=ext, est=est, pts=pts,
                                 est_pts=length_from_extent(pts, math.radians(aspect_deg))))
     fig = new_figure((12.0, 2.9 * math.ceil(len(panels) / 4)))
     axs = []
@@ -153,11 +160,11 @@ def run(out, quick=False):
              "(after range alignment; the ideal applies the true phase in both); *view*: from the truth's "
              "image-plane normal.", "",
              "| sea state | aspect | compensation | window [s] | view | Omega_eff truth / data [rad/s] | IC0 -> IC | "
-             "entropy [nats] | range extent [m] | length est. [m] |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "entropy [nats] | R_ext (corrected) [m] | length est. [m] |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['ss']} | {r['aspect']} | {r['comp']} | {r['start']:.2f} + {r['length']:.2f} | "
                      f"{r['view']} | {r['om']:.4f} / {r['om_data']:.4f} | {r['ic0']:.1f} -> {r['ic']:.1f} | "
-                     f"{r['h']:.2f} | {r['ext']:.1f} | {r['est']:.1f} |")
+                     f"{r['h']:.2f} | {r['ext']:.2f} | {r['est']:.1f} |")
     fin = [r for r in rows if np.isfinite(r["om_data"])]
     errs = [abs(r["om_data"] / r["om"] - 1) for r in fin]
     lines += ["", f"|Omega_eff| from the data (chirp rates, shipsim.isar.scaling): {len(fin)} of {len(rows)} windows "
@@ -197,24 +204,44 @@ def run(out, quick=False):
               f"### The ship's length from the image (sea state 4; true length {LENGTH} m)", "",
               "L_est = (R_ext - B |sin a|) / |cos a| with R_ext the range profile's extent above -20 dB (the "
               "noise taken out first: pixels 10x above the image's median), a the aspect (from the track) and "
-              f"B = {BEAM} m (the class's beam). *Points' extent*: the truth, the range extent of the ship's "
-              "scatterers at the window centre, and the length the same formula gives from it (what a perfect "
-              "range measurement would give: the box model's own error).", "",
-              "| aspect [deg] | compensation | range extent [m] | length est. [m] | error | points' extent (truth) "
-              "[m] | length from it [m] | its error |", "|---|---|---|---|---|---|---|---|"]
+              f"B = {BEAM} m (the class's beam). *Uncorrected*: R_ext between the centres of the first and last "
+              "cells above -20 dB, which holds the point response's half-width at each end (the hann-weighted "
+              f"300 MHz response is {2 * width20:.2f} m wide at -20 dB, {2 * width3:.2f} m at -3 dB). *Corrected* "
+              "(shipsim.isar.extent.range_extent): each end placed where the processing's own point response "
+              "passes through the two outermost cells above -20 dB, so R_ext is the scatterers' extent. *Points' "
+              "extent*: the truth, the range extent of the ship's scatterers at the window centre, and the length "
+              "the same formula gives from it (what a perfect range measurement would give: the box model's own "
+              "error).", "",
+              "| aspect [deg] | compensation | uncorrected R_ext [m] | length [m] | error | corrected R_ext [m] | "
+              "length est. [m] | error | points' extent (truth) [m] | length from it [m] | its error |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in lengths:
+        err0 = (r["est0"] - LENGTH) / LENGTH
         err = (r["est"] - LENGTH) / LENGTH
         err_p = (r["est_pts"] - LENGTH) / LENGTH
-        lines.append(f"| {r['aspect']} | {r['comp']} | {r['ext']:.1f} | {r['est']:.1f} | {100 * err:+.0f} % | "
-                     f"{r['pts']:.1f} | {r['est_pts']:.1f} | {100 * err_p:+.0f} % |")
+        lines.append(f"| {r['aspect']} | {r['comp']} | {r['ext0']:.2f} | {r['est0']:.1f} | {100 * err0:+.1f} % | "
+                     f"{r['ext']:.2f} | {r['est']:.1f} | {100 * err:+.1f} % | {r['pts']:.2f} | {r['est_pts']:.1f} | "
+                     f"{100 * err_p:+.1f} % |")
     ok = [abs(r["est"] - LENGTH) / LENGTH <= 0.10 for r in lengths if np.isfinite(r["est"])]
-    lines += ["", f"Within 10 %: {sum(ok)} of {len(lengths)} estimates. Near broadside |cos a| is small (0.087 at 85 "
-                  "deg), so a range-only estimate multiplies every error of R_ext by 1 / |cos a| = 11.5 there: the "
-                  "profile's edges (a 0.42 m cell, the 0.72 m hann response at -20 dB) and the box model itself "
-                  "(the points' own extent, from the truth, gives the length to the error in the last column: the "
-                  "hull is not a box, its outermost points are not at the box's corners). Those errors are not in "
-                  "the image processing; the length there lies across the line of sight, and a side view (the "
-                  "roll-driven image of a ship seen broadside, cross-range = height) does not hold it at all.", ""]
+    ok0 = [abs(r["est0"] - LENGTH) / LENGTH <= 0.10 for r in lengths if np.isfinite(r["est0"])]
+    d0 = [r["ext0"] - r["pts"] for r in lengths]
+    d1 = [r["ext"] - r["pts"] for r in lengths]
+    worst = max(lengths, key=lambda r: r["aspect"])
+    margin = 10.0 - abs(100 * (worst["est_pts"] / LENGTH - 1))  # [%] the box model leaves to the image
+    lines += ["", f"Within 10 %: {sum(ok)} of {len(lengths)} corrected estimates ({sum(ok0)} of {len(lengths)} "
+                  f"uncorrected). The corrected R_ext is {min(d1):+.2f} to {max(d1):+.2f} m from the points' own "
+                  f"extent (uncorrected {min(d0):+.2f} to {max(d0):+.2f} m); it falls short where the outermost "
+                  "scatterers are more than 20 dB under the profile's peak (they are not in the extent) or lie within "
+                  "a cell of a stronger one. Near broadside |cos a| is small (0.087 at 85 deg), so a range-only "
+                  "estimate multiplies every error of R_ext by 1 / |cos a| = 11.5 there: at "
+                  f"{worst['aspect']} deg the corrected estimate is {100 * (worst['est'] / LENGTH - 1):+.1f} %, "
+                  f"of which the box model itself is {100 * (worst['est_pts'] / LENGTH - 1):+.1f} % (the points' own "
+                  "extent, from the truth, gives the length to the error in the last column: the hull is not a box, "
+                  f"its outermost points are not at the box's corners), which leaves the image {margin:.1f} % "
+                  f"({margin / 100 * LENGTH * math.cos(math.radians(worst['aspect'])):.2f} m of R_ext, under a "
+                  f"{float(o['range'][1] - o['range'][0]):.2f} m range cell) before the estimate leaves 10 %. "
+                  "The length there lies across the line of sight, and a side view (the roll-driven image of a ship "
+                  "seen broadside, cross-range = height) does not hold it at all.", ""]
     return "\n".join(lines)
 
 

@@ -702,3 +702,92 @@ def test_shipsim_run_with_isar_draws_the_isar_figures(tmp_path):
     for f in ("isar_small_isar_all.png", "isar_small_isar_selection_all.png", "isar_small_isar_sequence_all.png"):
         assert (out / f).is_file(), f
     assert cli.main(["run", str(sc), "--out", str(out)]) == 2  # every file refused before any pulse
+
+
+def _window_spectrum_width(window, level_db, n=4096, pad=64):
+    """Full width of a window's power spectrum at ``level_db`` under its peak, in units of 1 / n: the compressed
+    pulse of a large time-bandwidth LFM is the window's transform, this times c / (2 B) [m] (numpy only)."""
+    w = np.hanning(n) if window == "hann" else np.hamming(n)
+    spec = np.abs(np.fft.fft(w, n * pad)) ** 2
+    spec /= spec[0]
+    thr = 10 ** (-level_db / 10)
+    k = int(np.argmax(spec < thr))
+    return 2 * ((k - 1) + (spec[k - 1] - thr) / (spec[k - 1] - spec[k])) / pad
+
+
+@pytest.mark.parametrize("window", ["hann", "hamming"])
+def test_point_response_width_is_the_windows_own(window):
+    """The point response's widths at -3 and -20 dB (shipsim.isar.extent, from the tabulated compressed pulse)
+    are the window's spectrum widths times c / (2 B): 0.72 m and 1.65 m for hann at 300 MHz."""
+    from shipsim.isar import extent
+
+    resp = extent.response_power(LFMPulse(B, 1e-6, FS, window))
+    for level in (3.0, 20.0):
+        want = _window_spectrum_width(window, level) * C0 / (2 * B)
+        assert 2 * extent.half_width(resp, level) == pytest.approx(want, rel=0.02), (level, want)
+
+
+@pytest.mark.parametrize("window", ["hann", "hamming"])
+@pytest.mark.parametrize("weaker_db", [0.0, 10.0])
+def test_range_extent_corrected_for_the_response_is_the_true_separation(window, weaker_db):
+    """Two point echoes a known range apart (raw LFM samples through the real matched filter and window, at random
+    sub-cell positions): the profile crosses -20 dB the response's half-widths at 20 dB and (20 - e) dB (e the
+    weaker point's level) outside the points, so the centres of the outermost cells above -20 dB, the uncorrected
+    extent, lie within a cell inside the separation plus those widths; the corrected extent is the separation to a
+    few hundredths of a cell."""
+    from shipsim.isar import extent
+
+    pulse = LFMPulse(B, 1e-6, FS, window)
+    resp = extent.response_power(pulse)
+    widths = extent.half_width(resp, 20.0) + extent.half_width(resp, 20.0 - weaker_db)
+    gen = np.random.default_rng(7)
+    n = 1200
+    r = np.arange(n) * SPACING
+    for _ in range(12):
+        d0, sep = 200 + gen.uniform(0, 1), gen.uniform(8.0, 14.0)
+        amps = (1.0, 10 ** (-weaker_db / 20)) if gen.uniform() < 0.5 else (10 ** (-weaker_db / 20), 1.0)
+        raw = amps[0] * pulse.raw_echo(n, d0) + amps[1] * pulse.raw_echo(n, d0 + sep / SPACING)
+        prof = np.abs(pulse.compress(raw)) ** 2
+        corrected, det = extent.range_extent(prof, r, 20.0, resp)
+        uncorrected, _ = extent.range_extent(prof, r, 20.0)
+        crossed = sep + widths  # where the profile crosses -20 dB: the cells' centres lie within a cell inside
+        assert crossed - 2 * SPACING - 0.02 <= uncorrected <= crossed + 0.02, (uncorrected - sep, widths)
+        assert uncorrected - sep > 0.6  # [m] the uncorrected extent is off by about the response's width
+        assert abs(corrected - sep) < 0.05 * SPACING, (corrected - sep)
+        np.testing.assert_allclose(det["ends"], [d0 * SPACING, d0 * SPACING + sep], atol=0.05 * SPACING)
+
+
+def test_length_from_extent_of_a_box_is_its_length():
+    """A box's range extent at aspect a (its corners projected on the line of sight) gives back its length; NaN
+    where the length lies across the line of sight."""
+    from shipsim.isar import extent
+
+    length, beam = 41.1, 8.8
+    corners = np.array([[sx * length / 2, sy * beam / 2] for sx in (-1, 1) for sy in (-1, 1)])
+    for deg in (5.0, 25.0, 45.0, 65.0, 85.0, 120.0):
+        a = math.radians(deg)
+        ext = float(np.ptp(corners @ np.array([math.cos(a), math.sin(a)])))
+        assert extent.length_from_extent(ext, a, beam) == pytest.approx(length, rel=1e-12)
+    assert math.isnan(extent.length_from_extent(10.0, math.radians(89.0), beam))
+
+
+def test_ship_length_from_its_image_at_85_degrees_aspect():
+    """The LCU 1610 in sea state 4 seen 85 deg off the bow (docs/results_isar.md): the corrected range extent is
+    the scatterers' own extent to half a range cell (the uncorrected one is over a cell long), and the length from
+    it within 10 %, where 1 / |cos a| = 11.5 multiplies every error of the extent."""
+    from shipsim.isar import extent
+    from shipsim.pipeline import build
+    from shipsim.pipeline.run import run as run_plan
+    from studies import isar as study
+
+    aspect = math.radians(85.0)
+    plan = build.plan(study.scenario(4, 95.0, 20.0))
+    o = study._isar(plan, run_plan(None, plan=plan), plan.isar)  # ideal compensation, the motion rule's window
+    prof = extent.range_profile(o["image"][0])
+    truth_ext = float(np.ptp(o["scatterer_range"][0]))
+    cell = float(o["range"][1] - o["range"][0])
+    corrected, _ = extent.range_extent(prof, o["range"], 20.0, extent.response_power(plan.radar.pulse))
+    uncorrected, _ = extent.range_extent(prof, o["range"], 20.0)
+    assert abs(corrected - truth_ext) < 0.5 * cell, (corrected, truth_ext)
+    assert uncorrected - truth_ext > cell, (uncorrected, truth_ext)
+    assert abs(extent.length_from_extent(corrected, aspect, study.BEAM) / study.LENGTH - 1) < 0.10

@@ -17,6 +17,8 @@ naming its own parameter.
   (Martorella and Berizzi 2005), a rule from the motion, a fixed window;
 * :mod:`~shipsim.isar.scaling` -- cross-range scaling from the data (chirp rates against range);
 * :mod:`~shipsim.isar.metrics` -- image contrast, Shannon and Renyi entropy, PSLR and ISLR;
+* :mod:`~shipsim.isar.extent` -- the ship's range extent from an image's range profile, corrected for the point
+  response's width, and its length from the extent;
 * :mod:`~shipsim.isar.plots` -- figures (matplotlib, imported inside the functions).
 
 Signs follow docs/conventions.md: Doppler f_D = -(2/lambda) dR/dt is positive for a closing scatterer, so a
