@@ -300,10 +300,12 @@ class ResultWriter:
             for name, arr in _products(result).items():
                 vdims, units, long = VARIABLES[name]
                 arr = _stored(name, arr)
-                big = arr.size > 1024
-                v = f.create_variable(name, vdims, arr.dtype, compression="gzip" if big else None,
-                                      compression_opts=1 if big else None, shuffle=big)
-                v[...] = arr
+                text = arr.dtype == object or arr.dtype.kind == "U"  # strings (isar_omega_eff_data_reason)
+                big = arr.size > 1024 and not text
+                v = f.create_variable(name, vdims, h5py.string_dtype() if text else arr.dtype,
+                                      compression="gzip" if big else None, compression_opts=1 if big else None,
+                                      shuffle=big)
+                v[...] = arr.astype(object) if text else arr
                 v.attrs.update({"units": units, "long_name": long})
             f.attrs.update(result_attrs(result))
             f.attrs["coordinates"] = " ".join(aux)  # auxiliary coordinates, as xarray writes them

@@ -593,6 +593,10 @@ def test_shipsim_isar_from_a_scenario_and_from_its_result_file(tmp_path, capsys)
     # the file's echoes are float32: the images agree to float32 rounding of the echoes
     np.testing.assert_allclose(ds["isar_image"].values[0], res.cases[0].isar["image"], rtol=1e-3,
                                atol=1e-4 * float(res.cases[0].isar["image"].max()))
+    # why the data give no |Omega_eff|: in the isar file, where it is NaN (and only there)
+    reason = ds["isar_omega_eff_data_reason"].values[0]
+    assert [bool(r) for r in reason] == list(np.isnan(ds["isar_omega_eff_data"].values[0]))
+    assert list(reason) == [str(r) for r in res.cases[0].isar["omega_eff_data_reason"]]
     # errors: one line, exit 2
     capsys.readouterr()
     assert cli.main(["isar", str(tmp_path / "missing.nc"), "--out", str(out2)]) == 2
@@ -791,3 +795,43 @@ def test_ship_length_from_its_image_at_85_degrees_aspect():
     assert abs(corrected - truth_ext) < 0.5 * cell, (corrected, truth_ext)
     assert uncorrected - truth_ext > cell, (uncorrected, truth_ext)
     assert abs(extent.length_from_extent(corrected, aspect, study.BEAM) / study.LENGTH - 1) < 0.10
+
+
+def test_the_reason_for_no_data_scale_is_stored_beside_it(tmp_path, monkeypatch, capsys):
+    """Each window's reason that |Omega_eff| from the data is NaN (shipsim.isar.scaling.omega_from_chirp_rates'
+    details) goes into the result (isar_omega_eff_data_reason, empty where the data give a value), the result file
+    and the isar file keep it, and ``shipsim isar`` prints it. The scale is faked on alternate windows so both
+    branches are seen (the LCU in this seaway gives none: docs/isar.md)."""
+    from shipsim import cli
+    from shipsim.io import read_result, write_result
+    from shipsim.isar import product
+    from shipsim.pipeline.run import run
+
+    real = scaling.omega_from_chirp_rates
+    calls = []
+
+    def alternate(*a, **k):
+        om, det = real(*a, **k)
+        calls.append(det["reason"])
+        if len(calls) % 2:  # odd calls: a fake value, no reason
+            return 0.05, {**det, "reason": None}
+        return math.nan, {**det, "reason": det["reason"] or f"fake reason {len(calls)}"}
+
+    monkeypatch.setattr(product.scaling, "omega_from_chirp_rates", alternate)
+    res = run(_cfg(selection="sequence", window_s=1.0, range_alignment="ideal", autofocus="ideal"))
+    o = res.cases[0].isar
+    assert o["omega_eff_data"][0] == 0.05 and o["omega_eff_data_reason"][0] == ""
+    assert math.isnan(o["omega_eff_data"][1]) and o["omega_eff_data_reason"][1]
+    ds = read_result(write_result(res, tmp_path / "r.nc"))
+    reason = ds["isar_omega_eff_data_reason"].values[0]
+    assert ds["isar_omega_eff_data_reason"].dims == ("case", "isar_window")
+    assert [bool(r) for r in reason] == list(np.isnan(ds["isar_omega_eff_data"].values[0])) == [False, True] * 2
+    assert list(reason) == [str(r) for r in o["omega_eff_data_reason"]]
+    capsys.readouterr()
+    calls.clear()
+    assert cli.main(["isar", str(tmp_path / "r.nc"), "--out", str(tmp_path / "o"), "--selection", "sequence",
+                     "--autofocus", "ideal", "--range-alignment", "ideal"]) == 0
+    printed = capsys.readouterr().out
+    assert printed.count("no |Omega_eff| from the data: ") == 2
+    isar = read_result(tmp_path / "o" / "isar_small_isar.nc")["isar_omega_eff_data_reason"].values[0]
+    assert [bool(r) for r in isar] == [False, True] * 2 and all(r in printed for r in isar if r)

@@ -48,10 +48,12 @@ def write_isar_file(path, coords, data, attrs, case_names, scatterers, overwrite
                     var.attrs.update({"units": VARIABLES[k][1], "long_name": VARIABLES[k][2]})
             for k, v in data.items():
                 dims, units, long = VARIABLES[k]
-                big = v.size > 1024
-                var = f.create_variable(k, dims, v.dtype, compression="gzip" if big else None,
-                                        compression_opts=1 if big else None, shuffle=big)
-                var[...] = v
+                text = v.dtype == object or v.dtype.kind == "U"  # strings (the NaN reasons): variable length
+                big = v.size > 1024 and not text
+                var = f.create_variable(k, dims, h5py.string_dtype() if text else v.dtype,
+                                        compression="gzip" if big else None, compression_opts=1 if big else None,
+                                        shuffle=big)
+                var[...] = v.astype(object) if text else v
                 var.attrs.update({"units": units, "long_name": long})
             f.attrs.update(attrs)
 
@@ -107,6 +109,8 @@ def main(args):
                   f"{VIEW_TYPES[int(data['isar_view'][c, w])]:<7} |Omega_eff| {data['isar_omega_eff_truth'][c, w]:.4f}"
                   f" rad/s (data {data['isar_omega_eff_data'][c, w]:.4f})  contrast "
                   f"{data['isar_contrast_unfocused'][c, w]:.1f} -> {data['isar_contrast'][c, w]:.1f}")
+            if data["isar_omega_eff_data_reason"][c, w]:
+                print(f"    no |Omega_eff| from the data: {data['isar_omega_eff_data_reason'][c, w]}")
     for f in [written, *figs.values()]:
         print(f"  wrote {f}")
     return 0

@@ -11,7 +11,7 @@
 3. windows: maximum contrast, the motion rule, a fixed window or a sequence (:mod:`shipsim.isar.selection`);
 4. per window: the walk re-centred on its centre pulse, the phase autofocus (from the data, or the true residual
    phase with ``ideal``), the image (range-Doppler, or STFT / SPWVD at the centre), contrast and entropy before
-   and after autofocus, |Omega_eff| from the data (chirp rates) and the window's truth
+   and after autofocus, |Omega_eff| from the data (chirp rates; where NaN, the reason) and the window's truth
    (:func:`shipsim.isar.truth.truth_from_motion`).
 
 Image range cells are one-way range relative to the mean-track reference point at the window centre [m]; the
@@ -160,6 +160,7 @@ def isar_case(spec, echo, t, prf, wavelength, spacing, range0, gate_offset, mean
         "entropy": (nw,), "entropy_unfocused": (nw,), "scatterer_range": (nw, N),
         "scatterer_cross_range": (nw, N), "scatterer_doppler": (nw, N), "mean_track_range": (nw,)}.items()}
     out["view"] = np.zeros(nw, np.int8)
+    out["omega_eff_data_reason"] = np.full(nw, "", dtype=object)
     out["image"] = np.zeros((nw, nfft, K), np.float32)
     times = {"autofocus": 0.0, "formation": 0.0, "truth": 0.0, "scaling": 0.0}
     for i, (s, n) in enumerate(windows):
@@ -171,7 +172,7 @@ def isar_case(spec, echo, t, prf, wavelength, spacing, range0, gate_offset, mean
         c2 = time.perf_counter()
         tr = truth.truth_from_motion(track, series, body_points, radar_position, wavelength, s, n)
         c3 = time.perf_counter()
-        om, _ = scaling.omega_from_chirp_rates(yf, prf, (np.arange(K) - K // 2) * spacing, wavelength)
+        om, om_det = scaling.omega_from_chirp_rates(yf, prf, (np.arange(K) - K // 2) * spacing, wavelength)
         times["autofocus"] += c1 - c0
         times["formation"] += c2 - c1
         times["truth"] += c3 - c2
@@ -189,6 +190,7 @@ def isar_case(spec, echo, t, prf, wavelength, spacing, range0, gate_offset, mean
         for k, v in vals.items():
             out[k][i] = v
         out["view"][i] = VIEW_CODES[tr.view]
+        out["omega_eff_data_reason"][i] = om_det["reason"] or ""
     timing.update(times)
     out["doppler"] = formation.doppler_axis(nfft, prf)
     out["range"] = (np.arange(K) - K // 2) * spacing
@@ -230,6 +232,9 @@ VARIABLES = {
     "isar_omega_eff_truth": (("case", "isar_window"), "rad/s", "truth: |Omega_eff|"),
     "isar_omega_eff_data": (("case", "isar_window"), "rad/s", "|Omega_eff| from the data (chirp rates against "
                                                               "range; NaN when it cannot be measured)"),
+    "isar_omega_eff_data_reason": (("case", "isar_window"), "1", "why isar_omega_eff_data is NaN (empty where it "
+                                                                 "has a value; shipsim.isar.scaling."
+                                                                 "omega_from_chirp_rates)"),
     "isar_cross_range_scale": (("case", "isar_window"), "m/Hz", "truth: cross-range per Doppler lambda / (2 "
                                                                 "|Omega_eff|)"),
     "isar_cross_range_scale_data": (("case", "isar_window"), "m/Hz", "cross-range per Doppler from the data's "
@@ -289,6 +294,11 @@ def result_arrays(products, wavelength):
     data["isar_image"] = np.stack([pad(p["image"], nw) for p in products]).astype(np.float32)
     data["isar_view"] = np.stack([pad(p["view"], nw) for p in products])
     data["isar_view"] = np.where(np.isnan(data["isar_view"]), VIEW_CODES["none"], data["isar_view"]).astype(np.int8)
+    reason = np.full((len(products), nw), "no such window (a shorter case)", dtype=object)
+    for c, p in enumerate(products):
+        r = p.get("omega_eff_data_reason", np.full(p["image"].shape[0], "", dtype=object))
+        reason[c, :len(r)] = [str(x) for x in r]
+    data["isar_omega_eff_data_reason"] = reason
     with np.errstate(divide="ignore", invalid="ignore"):
         data["isar_cross_range_scale"] = wavelength / (2 * data["isar_omega_eff_truth"])
         data["isar_cross_range_scale_data"] = wavelength / (2 * data["isar_omega_eff_data"])
