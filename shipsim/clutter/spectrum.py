@@ -41,11 +41,30 @@ def bragg_weights(delta):
     return wp, 1.0 - wp
 
 
-#: most pulses between the exact evaluations of the wave elevation at the points near the water line (a cubic spline
-#: in time between them: :meth:`WaveField.elevation_near`), and the spline's error bound as a fraction of the water
-#: line's spread sigma_w (1e-3: the waterline factor Phi(h / sigma_w) is then within 4e-4 of its exact value, -68 dB)
-INTERP_MAX = 16
+#: most pulses between the exact evaluations of the wave elevation at the points near the water line (a local
+#: interpolant in time between them: :meth:`WaveField.elevation_near`), and its error bound as a fraction of the
+#: water line's spread sigma_w (1e-3: the waterline factor Phi(h / sigma_w) is then within 4e-4 of its exact value,
+#: -68 dB)
+INTERP_MAX = 32
 INTERP_TOL = 1.0e-3
+#: the interpolant: the Lagrange polynomial through the 6 knots around each interval (nodes -2..3, the interval
+#: [0, 1)); its error is at most LAGRANGE_C h^6 max|f^(6)|, LAGRANGE_C = max_{s in [0, 1]} |prod_i (s - i)| / 6!
+#: (at s = 1/2: (5/2 3/2 1/2)^2 / 720)
+LAGRANGE_NODES = np.arange(-2, 4)
+LAGRANGE_C = (2.5 * 1.5 * 0.5) ** 2 / 720.0
+
+
+def lagrange_weights(s):
+    """Weights [len(s), 6] of the interpolant through the knots at offsets :data:`LAGRANGE_NODES` (in knot
+    spacings) at fractions ``s`` in [0, 1): exactly (1, 0, ..., 0) at s = 0 (a knot keeps its exact value)."""
+    s = np.asarray(s, float)[:, None]
+    nodes = LAGRANGE_NODES.astype(float)
+    w = np.ones((s.shape[0], nodes.size))
+    for i, a in enumerate(nodes):
+        for b in nodes:
+            if b != a:
+                w[:, i] *= (s[:, 0] - b) / (a - b)
+    return w
 
 
 class WaveField:
@@ -87,24 +106,31 @@ class WaveField:
                          (self.k * self.ky)[keep], amp[keep], np.angle(self.c[keep]), out)
         return out
 
-    def elevation_near(self, t, positions, velocities, sigma, margin=9.0, stride=16, interp=None):
+    def elevation_near(self, t, positions, velocities, sigma, margin=9.0, stride=32, interp=None):
         """:meth:`elevation` at the points that can come near the water line, ``-inf`` at those that cannot: [m]
         [P, M] for earth ``positions`` [m] and ``velocities`` [m/s] [P, M, 3] at times ``t`` [s] [P].
 
-        The elevation is first evaluated every ``stride`` pulses (and at the last). Between two of those samples
-        a point's height above the surface, h = z - zeta, changes at most at the rate |v_z| + sum_n |c_n|
-        (omega_n + k_n |v_h|) (the largest rates of the block), so a point whose sampled h less that change
-        exceeds ``margin`` ``sigma`` on every sample stays that far above the water on every pulse: its
-        :func:`shipsim.backends.base.waterline_factor` is exactly 1 (Phi(9) rounds to 1 in float64), and its
+        **Rates.** At a point moving at v, component n's phase changes at omega_n - k_n (e_n . v) (e_n its unit
+        travel direction): with v = v_bar + dv (v_bar the block's mean horizontal velocity, the ship's way), at
+        most Omega_n = |omega_n - k_n (e_n . v_bar)| + k_n |dv| (the encounter frequency of the component, plus
+        the point's own motion).
+
+        **Screen.** The elevation is first evaluated every ``stride`` pulses (and at the last). Between two of
+        those samples a point's height above the surface, h = z - zeta, changes at most at the rate |v_z| +
+        sum_n |c_n| Omega_n (the point's largest |v_z| and |dv| of the block), so a point whose sampled h less
+        that change exceeds ``margin`` ``sigma`` on every sample stays that far above the water on every pulse:
+        its :func:`shipsim.backends.base.waterline_factor` is exactly 1 (Phi(9) rounds to 1 in float64), and its
         elevation is not computed (``-inf``, whose factor is the same exact 1).
 
-        The others: evaluated exactly every ``interp`` pulses (and at the last) and interpolated between by a
-        cubic spline in time, or exactly on every pulse with ``interp`` = 1. ``interp`` None: the largest knot
-        spacing h (at most :data:`INTERP_MAX` pulses) whose spline error bound 3 (5 / 384) h^4 sum_n |c_n|
-        Omega_n^4 (Omega_n = omega_n + k_n |v_h|, the component's rate at the moving point; 3 for the not-a-knot
-        ends) is within :data:`INTERP_TOL` ``sigma`` (tested against the exact sum). In a seaway most of a ship
-        stands metres above the water and the surface varies slowly: this removes most of the work (one cosine per
-        point, pulse and component)."""
+        **The others** are evaluated exactly every ``interp`` pulses and interpolated between by the local
+        Lagrange polynomial through the 6 knots around each interval (:data:`LAGRANGE_NODES`; the knots before
+        the first pulse and after the last are taken on the points' paths continued at their edge velocity, so
+        the edges are interpolated like the middle), or exactly on every pulse with ``interp`` = 1. ``interp``
+        None: the largest knot spacing h (at most :data:`INTERP_MAX` pulses) whose error bound
+        :data:`LAGRANGE_C` h^6 sum_n |c_n| Omega_n^6 is within :data:`INTERP_TOL` ``sigma`` (tested against the
+        exact sum). Pulse times must be evenly spaced for the interpolant (else every pulse is exact). In a
+        seaway most of a ship stands metres above the water and the surface varies slowly at the ship: this
+        removes most of the work (one cosine per point, pulse and component)."""
         t = np.ascontiguousarray(t, float)
         pos = np.asarray(positions, float)
         vel = np.asarray(velocities, float)
@@ -112,30 +138,42 @@ class WaveField:
         out = np.full((npul, m), -np.inf)
         if npul == 0 or m == 0:
             return out
+        amp = np.abs(self.c)
+        kvec = np.stack([self.k * self.kx, self.k * self.ky], axis=1)  # [N, 2] wave numbers [rad/m]
+        vbar = vel[..., :2].reshape(-1, 2).mean(axis=0)  # the block's mean horizontal velocity [m/s]
+        enc = np.abs(self.omega - kvec @ vbar)  # [N] |encounter frequency| at v_bar [rad/s]
+        dv = np.max(np.hypot(vel[..., 0] - vbar[0], vel[..., 1] - vbar[1]), axis=0)  # [M] [m/s]
         idx = np.unique(np.concatenate([np.arange(0, npul, stride), [npul - 1]]))
         coarse = self.elevation(t[idx], pos[idx, :, 0], pos[idx, :, 1])
         gap = float(np.max(np.diff(t[idx]))) / 2 if idx.size > 1 else 0.0  # farthest pulse from a sample [s]
-        amp = np.abs(self.c)
-        vh = np.max(np.hypot(vel[..., 0], vel[..., 1]), axis=0)  # [M]
-        rate = np.max(np.abs(vel[..., 2]), axis=0) + float(np.sum(amp * self.omega)) + float(np.sum(amp * self.k)) * vh
+        rate = np.max(np.abs(vel[..., 2]), axis=0) + float(np.sum(amp * enc)) + float(np.sum(amp * self.k)) * dv
         near = np.min(pos[idx, :, 2] - coarse, axis=0) - rate * gap <= margin * sigma
         if not near.any():
             return out
         sel = np.flatnonzero(near)
+        dt = float(t[1] - t[0]) if npul > 1 else 1.0
+        even = npul > 1 and dt > 0 and bool(np.all(np.abs(np.diff(t) - dt) <= 1e-9 * dt))
         if interp is None:
-            dt = float(np.max(np.diff(t))) if npul > 1 else 1.0
-            b4 = float(np.sum(amp * (self.omega + self.k * float(np.max(vh[sel]))) ** 4))
-            h = (INTERP_TOL * sigma / (3 * 5 / 384 * b4)) ** 0.25 if b4 > 0 else np.inf
-            interp = int(min(INTERP_MAX, max(1, math.floor(h / dt))))
-        knots = np.unique(np.concatenate([np.arange(0, npul, max(1, int(interp))), [npul - 1]]))
-        if knots.size < 4 or knots.size == npul:  # too few for a spline, or every pulse anyway
+            b6 = float(np.sum(amp * (enc + self.k * float(np.max(dv[sel]))) ** 6))
+            h = (INTERP_TOL * sigma / (LAGRANGE_C * b6)) ** (1 / 6) if b6 > 0 else np.inf
+            interp = int(min(INTERP_MAX, max(1, math.floor(h / dt)))) if even else 1
+        hk = max(1, int(interp))
+        last = (npul - 1) // hk  # the interval of the last pulse
+        q = np.arange(-2, last + 4) * hk  # knot pulse indices (-2 .. last + 3 knot spacings)
+        if hk == 1 or q.size >= npul:  # every pulse anyway
             out[:, sel] = self.elevation(t, pos[:, sel, 0], pos[:, sel, 1])
             return out
-        from scipy.interpolate import CubicSpline
-
-        exact = self.elevation(t[knots], pos[knots][:, sel, 0], pos[knots][:, sel, 1])
-        out[:, sel] = CubicSpline(t[knots], exact, axis=0)(t)
-        out[knots[:, None], sel[None, :]] = exact  # the knots keep their exact values
+        inside = np.clip(q, 0, npul - 1)
+        tq = t[inside] + (q - inside) * dt  # the pulse times inside, continued evenly outside
+        # knots outside the block: the points' paths continued at their edge velocity (a smooth continuation)
+        kp = pos[inside][:, sel, :2] + vel[inside][:, sel, :2] * (tq - t[inside])[:, None, None]
+        exact = self.elevation(tq, kp[..., 0], kp[..., 1])  # [K, S]
+        j = np.arange(npul) // hk  # the interval of each pulse
+        w = lagrange_weights((np.arange(npul) - j * hk) / hk)  # [P, 6]
+        val = w[:, 0, None] * exact[j]
+        for i in range(1, LAGRANGE_NODES.size):  # a fixed order of the six terms
+            val = val + w[:, i, None] * exact[j + i]
+        out[:, sel] = val
         return out
 
     def radial_weights(self, psi):
