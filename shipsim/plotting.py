@@ -82,6 +82,19 @@ def new_figure(figsize, layout="constrained"):
     return fig
 
 
+def margins(fig, left, right, bottom, top, hspace=0.0, wspace=0.0, rows=1, cols=1):
+    """Grid parameters (``left``, ``right``, ``bottom``, ``top`` as fractions of the figure, ``hspace``,
+    ``wspace`` as fractions of the mean axes height and width) for fixed margins and gaps given in inches: the
+    run's own figures are laid out so (their text is known; matplotlib's constrained layout measures every
+    label on every draw, about a third of a figure's time), and tests/test_figures.py checks that no text of
+    theirs leaves the figure or runs into another axes."""
+    w, h = fig.get_size_inches()
+    aw = (w - left - right - wspace * (cols - 1)) / cols  # axes width [in]
+    ah = (h - bottom - top - hspace * (rows - 1)) / rows
+    return {"left": left / w, "right": 1 - right / w, "bottom": bottom / h, "top": 1 - top / h,
+            "hspace": hspace / ah, "wspace": wspace / aw}
+
+
 def save_figure(fig, path, overwrite=False):
     """Save ``fig`` atomically (never over an existing file unless ``overwrite``) in the format of the file's
     suffix (:data:`FORMATS`; PNG otherwise) at :func:`figure_dpi`; a pyplot figure is closed."""
@@ -216,19 +229,24 @@ def _spec_db(ds, k):
 def _analytic(ds, k):
     """(slow time [s], analytic micro-Doppler [Hz] [P', N]) of case ``k``, decimated to :data:`MAX_ROWS`."""
     step = _every(ds)
-    return ds["slow_time"].values[::step], ds["doppler_analytic"][k, ::step].values.astype(float)
+    # the case's whole [P, N] read, then decimated: a strided read of the file is about twice as slow
+    return ds["slow_time"].values[::step], ds["doppler_analytic"][k].values[::step].astype(float)
 
 
-def _spec_panel(ax, ds, k, title, dyn_db=40.0, legend=True, xlabel=True, ref_db=None, lim=None):
+def _case_arrays(ds, ks):
+    """{k: (:func:`_spec_db`, :func:`_analytic`)} of cases ``ks``: each read from the file once per figure."""
+    return {k: (_spec_db(ds, k), _analytic(ds, k)) for k in ks}
+
+
+def _spec_panel(ax, ds, k, title, dyn_db=40.0, legend=True, xlabel=True, ref_db=None, lim=None, arrays=None):
     """Spectrogram of case ``k`` in dB relative to ``ref_db`` (default: its own peak), the analytic micro-Doppler
     of the three scatterers of largest spread overlaid (white; named in a legend when ``legend``); the Doppler
     axis +-``lim`` [Hz] (default: zoomed to this case's signal, :func:`signal_extent`); the time axis labelled
-    when ``xlabel``. Returns the image."""
-    p, tf = _spec_db(ds, k)
+    when ``xlabel``; ``arrays``: the case's :func:`_case_arrays` entry when read already. Returns the image."""
+    (p, tf), (t, dop) = arrays if arrays is not None else _case_arrays(ds, [k])[k]
     ref = float(p.max()) if ref_db is None else float(ref_db)
     f = ds["doppler"].values
     im = _image(ax, tf, f, p - ref, -dyn_db)
-    t, dop = _analytic(ds, k)
     if dop.size and np.isfinite(dop).any():
         seen = np.isfinite(dop).any(axis=0)  # a point never visible has no spread (0), and no nanstd warning
         spread = np.zeros(dop.shape[1])
@@ -249,15 +267,17 @@ def _spec_panel(ax, ds, k, title, dyn_db=40.0, legend=True, xlabel=True, ref_db=
     return im
 
 
-def _common_scale(ds, ks, dyn_db):
+def _common_scale(ds, ks, dyn_db, arrays=None):
     """(reference [dB], Doppler half-width [Hz]) shared by the panels of cases ``ks``: the largest spectrogram
-    cell of them all, and the widest of their signal extents (:func:`signal_extent`)."""
+    cell of them all, and the widest of their signal extents (:func:`signal_extent`); ``arrays``: their
+    :func:`_case_arrays` when read already."""
+    arrays = arrays if arrays is not None else _case_arrays(ds, ks)
     f = ds["doppler"].values
     ref, lim = -np.inf, 0.0
     for k in ks:
-        p = _spec_db(ds, k)[0]
+        (p, _), (_, dop) = arrays[k]
         ref = max(ref, float(p.max()))
-        lim = max(lim, signal_extent(f, p - p.max(), _analytic(ds, k)[1], floor_db=-dyn_db / 2))
+        lim = max(lim, signal_extent(f, p - p.max(), dop, floor_db=-dyn_db / 2))
     return ref, lim
 
 
@@ -273,8 +293,9 @@ def _spectrogram_figure(ds, dyn_db=40.0):
     names = [str(c) for c in ds["case"].values]
     dofs = [str(d) for d in ds["case_dofs"].values] if "case_dofs" in ds.coords else [""] * len(names)
     n = len(names)
-    fig = new_figure((7.5, 2.3 * (1 + n) + 0.4))
-    gs = fig.add_gridspec(1 + n, 2, width_ratios=[1, 0.025])
+    fig = new_figure((7.5, 2.3 * (1 + n) + 0.4), layout=None)
+    gs = fig.add_gridspec(1 + n, 2, width_ratios=[1, 0.025],
+                          **margins(fig, 0.75, 0.7, 0.5, 0.3, hspace=0.38, wspace=0.12, rows=1 + n, cols=2))
     axes = [fig.add_subplot(gs[0, 0])]
     axes += [fig.add_subplot(gs[i, 0], sharex=axes[0]) for i in range(1, 1 + n)]
     for a in axes[:-1]:
@@ -295,7 +316,8 @@ def _spectrogram_figure(ds, dyn_db=40.0):
     _title(ax, f"(a) pitch and roll (case '{names[main]}'), {ss}, heading {sea['heading_deg']:g} deg, "
                  f"seed {cfg['seed']}")
     ext = ds["micro_doppler_extent"].values
-    ref, lim = _common_scale(ds, range(n), dyn_db)
+    arrays = _case_arrays(ds, range(n))
+    ref, lim = _common_scale(ds, range(n), dyn_db, arrays)
     win = ds.attrs.get("spectrogram_window_pulses")
     prf = ds.attrs.get("prf_hz")
     wtxt = f", window {int(win)} pulses ({int(win) / float(prf):.3g} s)" if win is not None and prf else ""
@@ -304,7 +326,7 @@ def _spectrogram_figure(ds, dyn_db=40.0):
         # the white lines are named once, in the first spectrogram's legend
         im = _spec_panel(a, ds, k, f"({lab}) micro-Doppler, case '{names[k]}' (DOFs {dofs[k].replace(',', ', ')});"
                                    f" analytic extent {ext[k]:.1f} Hz{wtxt if k == 0 else ''}", dyn_db=dyn_db,
-                         legend=k == 0, xlabel=k == n - 1, ref_db=ref, lim=lim)
+                         legend=k == 0, xlabel=k == n - 1, ref_db=ref, lim=lim, arrays=arrays[k])
     _colorbar(fig, im, None, "dB re max of all cases", -dyn_db, cax=fig.add_subplot(gs[1:, 1]))
     return fig
 
@@ -319,8 +341,13 @@ def _radar_figure(ds):
     map zoomed to the signal's Doppler extent (cells within 40 dB of the peak and the analytic micro-Doppler of
     the coherent interval) with a margin."""
     name = str(ds["case"].values[0])
-    fig = new_figure((11, 3.8))
-    axes = fig.subplots(1, 2)
+    fig = new_figure((11, 3.8), layout=None)
+    # fixed boxes [in]: map, its colour bar, a gap for that bar's labels and the next map's, map, colour bar
+    left, bottom, height, width, bar, gap, space = 0.75, 0.55, 2.9, 3.78, 0.15, 0.12, 1.35
+    w_in, h_in = fig.get_size_inches()
+    x_map = (left, left + width + gap + bar + space)
+    axes = [fig.add_axes((x / w_in, bottom / h_in, width / w_in, height / h_in)) for x in x_map]
+    caxes = [fig.add_axes(((x + width + gap) / w_in, bottom / h_in, bar / w_in, height / h_in)) for x in x_map]
     step = _every(ds)
     e = ds["echo_re"][0, ::step].values.astype(float) ** 2 + ds["echo_im"][0, ::step].values.astype(float) ** 2
     p = 10 * np.log10(e + 1e-300)
@@ -331,7 +358,7 @@ def _radar_figure(ds):
     axes[0].set_ylabel("time [s]")
     _title(axes[0], f"range-time intensity, case '{name}'")
     _light(axes[0])
-    _colorbar(fig, im, [axes[0]], "dB re its peak", -60.0)
+    _colorbar(fig, im, None, "dB re its peak", -60.0, cax=caxes[0])
     if "range_doppler" in ds:
         pw = ds["range_doppler"].values[0].astype(float)
         q = 10 * np.log10(pw + 1e-300)
@@ -344,9 +371,10 @@ def _radar_figure(ds):
         axes[1].set_ylabel("Doppler [Hz]")
         _title(axes[1], f"range-Doppler, first {pw.shape[0]} pulses (zoomed: +-{lim:.0f} of +-{fd.max():.0f} Hz)")
         _light(axes[1])
-        _colorbar(fig, im, [axes[1]], "dB re its peak", -60.0)
+        _colorbar(fig, im, None, "dB re its peak", -60.0, cax=caxes[1])
     else:
         axes[1].set_axis_off()
+        caxes[1].set_axis_off()
     return fig
 
 
@@ -363,8 +391,8 @@ def _sea_figure(spectrum, speed, chi, rao):
     lo, hi = spectrum.frequency_range(2e-3)
     hi = 1.1 * hi  # the sea's band: beyond it the RAOs meet no waves
     w = np.linspace(0.01, hi, 2000)
-    fig = new_figure((12, 3.6))
-    axes = fig.subplots(1, 3)
+    fig = new_figure((12, 3.6), layout=None)
+    axes = fig.subplots(1, 3, gridspec_kw=margins(fig, 0.8, 0.2, 0.55, 0.35, wspace=0.85, cols=3))
     axes[0].plot(w, spectrum(w), label="S(omega)")
     es = encounter_spectrum(spectrum, speed, chi, edges=np.linspace(0, max(hi, 0.1), 400))
     axes[0].step(es.centers, es.density, where="mid", label="S(omega_e) (binned, folded)")
@@ -464,12 +492,13 @@ def _clutter_figure(rows, dyn_db=40.0):
     fig = new_figure((11.0, 2.9 * n + 0.3))
     gs = fig.add_gridspec(n, 3, width_ratios=[1, 1, 0.03])
     for i, (label, off, on) in enumerate(rows):
-        (r0, l0), (r1, l1) = _common_scale(off, [0], dyn_db), _common_scale(on, [0], dyn_db)
+        arr = {"off": _case_arrays(off, [0]), "on": _case_arrays(on, [0])}
+        (r0, l0), (r1, l1) = _common_scale(off, [0], dyn_db, arr["off"]), _common_scale(on, [0], dyn_db, arr["on"])
         ref, lim = max(r0, r1), max(l0, l1)
         for j, (ds, what) in enumerate(((off, "clutter off"), (on, "clutter on"))):
             ax = fig.add_subplot(gs[i, j])
             # two-line titles: a row's label is long, and the two columns' titles must not run into each other
             im = _spec_panel(ax, ds, 0, f"({chr(ord('a') + 2 * i + j)}) {what}\n{label}", dyn_db=dyn_db,
-                             ref_db=ref, lim=lim, legend=i == 0 and j == 0)
+                             ref_db=ref, lim=lim, legend=i == 0 and j == 0, arrays=arr[what.split()[1]][0])
         _colorbar(fig, im, None, "dB re max of the row", -dyn_db, cax=fig.add_subplot(gs[i, 2]))
     return fig

@@ -144,3 +144,65 @@ def test_run_writes_the_configured_format(tmp_path):
     assert main(["run", str(y), "--out", str(tmp_path / "o"), "--quiet"]) == 0
     assert sorted(p.suffix for p in (tmp_path / "o").iterdir()) == [".nc", ".svg", ".svg", ".svg"]
     assert main(["run", str(y), "--out", str(tmp_path / "o"), "--quiet"]) == 2  # exists: refused, not overwritten
+
+
+def _overlap_px(a, b):
+    """Overlap [px] of two display boxes in x and in y (negative: apart)."""
+    return min(a.x1, b.x1) - max(a.x0, b.x0), min(a.y1, b.y1) - max(a.y0, b.y0)
+
+
+@pytest.mark.filterwarnings("ignore:Degrees of freedom")
+def test_run_figures_fixed_layout_keeps_every_text_inside_and_apart(result):
+    """The run's three figures are laid out with fixed margins (no constrained layout: plotting.margins), so
+    this checks what the layout engine would have ensured: every drawn text (titles, labels, tick labels, colour
+    bar labels, legends) lies inside the figure, and no two axes' boxes with their text overlap."""
+    with io.ResultView(result) as ds:
+        spectrum, rao, speed, chi = plotting._sea_inputs(plotting._config(ds), ds.attrs)
+        figs = {"spectrograms": plotting._spectrogram_figure(ds), "radar": plotting._radar_figure(ds),
+                "sea": plotting._sea_figure(spectrum, speed, chi, rao)}
+    for name, fig in figs.items():
+        assert fig.get_layout_engine() is None, name
+        fig.canvas.draw()
+        r = fig.canvas.get_renderer()
+        page = fig.bbox
+        boxes = [(ax, ax.get_tightbbox(r)) for ax in fig.axes if ax.get_visible() and ax.axison]
+        assert len(boxes) >= 3, name
+        for ax, bb in boxes:  # an axes' box holds its drawn ticks' labels, axis labels, title and legend
+            assert bb.x0 >= page.x0 - 1 and bb.x1 <= page.x1 + 1 and bb.y0 >= page.y0 - 1 and bb.y1 <= page.y1 + 1, \
+                f"{name}: the text of axes {ax.get_title() or ax.get_ylabel()!r} leaves the figure ({bb} in {page})"
+        parts = [(ax, _parts(ax, r)) for ax, _ in boxes]
+        for i, (a, pa) in enumerate(parts):
+            for b, pb in parts[i + 1:]:
+                for (wa, ba), (wb, bb) in ((x, y) for x in pa for y in pb):
+                    ox, oy = _overlap_px(ba, bb)
+                    assert ox <= 1 or oy <= 1, f"{name}: the {wa} of axes {a.get_title() or a.get_ylabel()!r} " \
+                        f"and the {wb} of {b.get_title() or b.get_ylabel()!r} overlap by {ox:.0f} x {oy:.0f} px"
+
+
+def _parts(ax, r):
+    """(what, display box) of an axes' drawn pieces: its frame, title, x and y axis (drawn tick labels and axis
+    label) and legend."""
+    out = [("frame", ax.bbox)]
+    if ax.title.get_text():
+        out.append(("title", ax.title.get_window_extent(r)))
+    for what, axis in (("x axis", ax.xaxis), ("y axis", ax.yaxis)):
+        bb = axis.get_tightbbox(r)
+        if bb is not None and bb.width > 0 and bb.height > 0:
+            out.append((what, bb))
+    if ax.get_legend() is not None:
+        out.append(("legend", ax.get_legend().get_window_extent(r)))
+    return out
+
+
+def test_the_layout_check_sees_an_overlap():
+    """The check above fails on a figure whose margins are too small (so it can fail)."""
+    fig = plotting.new_figure((4, 3), layout=None)
+    axes = fig.subplots(1, 2, gridspec_kw=plotting.margins(fig, 0.05, 0.05, 0.05, 0.05, wspace=0.02, cols=2))
+    for ax in axes:
+        ax.set_ylabel("a long label [unit]")
+        ax.set_title("a title")
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    ox, oy = _overlap_px(dict(_parts(axes[1], r))["y axis"], dict(_parts(axes[0], r))["frame"])
+    assert ox > 1 and oy > 1
+    assert axes[0].get_tightbbox(r).x0 < fig.bbox.x0 - 1
