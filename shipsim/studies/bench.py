@@ -392,8 +392,8 @@ STARTUP_GOAL_RATIO = 25.0
 def bench_startup(quick=False):
     """Whole-process wall time of the paper run (configs/paper_sea_state_4.yaml: 3 cases x 5000 pulses, NetCDF
     only, and NetCDF + 3 PNG figures) next to a bare ``python -c "import numpy"``, each a fresh process, side by
-    side in one run: one warm-up of each command (numba's kernel cache, the response-table cache, the OS file
-    cache), then 10 rounds (2 with ``quick``) of the three commands interleaved, so a burst of load elsewhere hits
+    side in one run: one warm-up of each command (numba's kernel cache, the response-table cache, Python's bytecode
+    cache, the OS file cache), then 10 rounds (2 with ``quick``) of the three commands interleaved, so a burst of load elsewhere hits
     every command alike. Reports best, median and worst [s] of each, the ratio of each run's best and median to
     the numpy baseline's against :data:`STARTUP_GOAL_RATIO`, and the load average before and after."""
     import os
@@ -408,6 +408,9 @@ def bench_startup(quick=False):
     # the child processes import this shipsim, whatever is installed
     root = str(Path(shipsim.__file__).resolve().parents[1])
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([root] + [q for q in [os.environ.get("PYTHONPATH")] if q]))
+    # as a user's Python runs: it caches the modules' bytecode (a shell with PYTHONDONTWRITEBYTECODE set would
+    # make every run compile shipsim's ~100 modules from source again, about 0.2-0.3 s that no user pays)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     load0 = os.getloadavg()
     with tempfile.TemporaryDirectory(prefix="shipsim-bench-") as tmp:
         tmp = Path(tmp)
