@@ -30,6 +30,31 @@ def test_points_average_to_the_plates():
     assert s.positions[:, 2].min() >= 0.0 and len(s) < 400
 
 
+def test_finished_point_set_is_cached_on_disk(tmp_path, monkeypatch):
+    """The second build of the same hull's points loads them from the cache (no rebuild: the builder is not
+    called), bit-identical to the computed set; a damaged cache file is a miss and is rebuilt."""
+    from shipsim.ship import points as P
+
+    monkeypatch.setenv("SHIPSIM_CACHE_DIR", str(tmp_path))
+    m = M.lcu1610()
+    first = hull_points(m, 0.1, grazing_rad=0.004)
+    files = list((tmp_path / "hull_points").glob("*.bin"))
+    assert len(files) == 1
+    calls = []
+    real = P._hull_points
+    monkeypatch.setattr(P, "_hull_points", lambda *a: calls.append(1) or real(*a))
+    again = hull_points(m, 0.1, grazing_rad=0.004)
+    assert calls == []
+    for name in ("positions", "rcs", "normals", "lobe_exponent"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(first, name))
+    assert again.labels == first.labels and again.source == first.source
+    other = hull_points(m, 0.1, grazing_rad=0.01)  # another grazing angle: another key, computed
+    assert calls == [1] and not np.array_equal(other.normals, first.normals)
+    files[0].write_bytes(files[0].read_bytes()[:-8])  # truncated: a miss, rebuilt
+    hull_points(m, 0.1, grazing_rad=0.004)
+    assert calls == [1, 1]
+
+
 def _po_rcs(bearings, freq=3.0e9):
     from shipsim import config
     from shipsim.backends.base import PoseBlock

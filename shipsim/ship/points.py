@@ -35,7 +35,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.special import gammaln
 
 from .meshops import _merge_vertices, clip_mesh
 
@@ -57,7 +56,8 @@ DEFAULT_SPACING = 4.0
 def lobe_mean(p):
     """M(p): the mean of max(0, cos phi)^p over phi in [0, 2 pi)."""
     p = np.asarray(p, float)
-    return np.exp(gammaln((p + 1) / 2) - gammaln(p / 2 + 1)) / (2 * math.sqrt(math.pi))
+    lg = np.vectorize(math.lgamma, otypes=[float])  # log Gamma (math's: scipy.special costs 0.2 s to import)
+    return np.exp(lg((p + 1) / 2) - lg(p / 2 + 1)) / (2 * math.sqrt(math.pi))
 
 
 def _plates(v, f):
@@ -319,9 +319,17 @@ def hull_points(model_or_mesh, wavelength, spacing=DEFAULT_SPACING, grazing_rad=
     """The point scatterers of a hull (:class:`shipsim.ship.model.HullModel` or (vertices, faces), body frame) at
     ``wavelength`` [m] for a radar at grazing ``grazing_rad``: :class:`~shipsim.ship.scatterers.ScattererSet`
     with normals and lobe exponents (module docstring). ``spacing`` [m]: the largest distance between the points
-    along an edge."""
-    from scipy.spatial import cKDTree
+    along an edge.
 
+    The finished set is kept on disk like the plates (:mod:`shipsim.cache`, namespace ``hull_points``: keyed by
+    the mesh's bytes, its parts, ``wavelength``, ``spacing``, ``grazing_rad`` and the code of this module, of
+    :mod:`shipsim.ship.meshops` and :mod:`shipsim.ship.scatterers`; verified on read): a run of the default ship
+    then neither builds it nor imports what builds it."""
+    import hashlib
+    import json
+    from pathlib import Path
+
+    from .. import cache
     from .scatterers import ScattererSet
 
     if hasattr(model_or_mesh, "mesh"):
@@ -334,6 +342,30 @@ def hull_points(model_or_mesh, wavelength, spacing=DEFAULT_SPACING, grazing_rad=
         part_of = np.zeros(len(fac), int)
         names = ["hull"]
         source = "points of the hull mesh"
+    mesh_hash = hashlib.sha256(np.ascontiguousarray(vert, "<f8").tobytes() + np.ascontiguousarray(fac, "<i8").tobytes()
+                               + np.ascontiguousarray(part_of, "<i8").tobytes()).hexdigest()
+    here = Path(__file__).parent
+    key = cache.key_of({"mesh": mesh_hash, "names": names, "source": source, "wavelength": repr(float(wavelength)),
+                        "spacing": repr(float(spacing)), "grazing": repr(float(grazing_rad)),
+                        "code": cache.code_digest(here / "points.py", here / "meshops.py", here / "scatterers.py")})
+    hit = cache.load("hull_points", key)
+    if hit is not None:
+        labels = json.loads(hit["labels"].astype(np.uint8).tobytes().decode())
+        return ScattererSet(np.array(hit["positions"]), np.array(hit["rcs"]), labels, source=source,
+                            normals=np.array(hit["normals"]), lobe_exponent=np.array(hit["lobe_exponent"]))
+    out = _hull_points(vert, fac, part_of, names, source, wavelength, spacing, grazing_rad)
+    text = np.frombuffer(json.dumps(out.labels).encode(), np.uint8).astype(np.int64)
+    cache.store("hull_points", key, {"positions": out.positions, "rcs": out.rcs, "normals": out.normals,
+                                     "lobe_exponent": out.lobe_exponent, "labels": text})
+    return out
+
+
+def _hull_points(vert, fac, part_of, names, source, wavelength, spacing, grazing_rad):
+    """:func:`hull_points`, computed."""
+    from scipy.spatial import cKDTree
+
+    from .scatterers import ScattererSet
+
     plates, (v, f) = plate_features(vert, fac, wavelength, grazing_rad)
     n = _plate_geometry(vert, fac)[2]
     # the part of each clipped face: the original face of the nearest centroid and normal
