@@ -349,3 +349,31 @@ def test_scatterers_below_the_waterline_are_reported_once(tmp_path):
     assert _submerged_warnings(landing_craft_scatterers)[1] == []
     v2, f2 = box((-2.0, -2.0, 0.0), (2.0, 2.0, 3.0))
     assert _submerged_warnings(sample_mesh, v2, f2, 500, seed=0)[1] == []
+
+
+def test_states_kernel_matches_its_numpy_twins_bit_for_bit():
+    """scatterer_states' numba kernel (shipsim.ship._kinematics.states_kernel) against its numpy twins _rotate and
+    _cross: random rotations, angular velocities and points, the same bits (the same IEEE operations in the same
+    order); and the velocity is the time derivative of the position for a steady rotation (an independent check)."""
+    from scipy.spatial.transform import Rotation
+
+    from shipsim.ship._kinematics import states_kernel
+    from shipsim.ship.kinematics import _cross, _rotate
+
+    rng = np.random.default_rng(11)
+    T, n = 37, 53
+    R = Rotation.random(T, random_state=5).as_matrix()
+    b = rng.uniform(-20, 20, (n, 3))
+    ref, vref, w = rng.normal(size=(T, 3)) * 1e3, rng.normal(size=(T, 3)), rng.normal(size=(T, 3)) * 0.1
+    pos, vel = np.empty((T, n, 3)), np.empty((T, n, 3))
+    states_kernel(R, b, ref, vref, w, pos, vel)
+    rel = _rotate(R, b)
+    np.testing.assert_array_equal(pos, ref[:, None, :] + rel)
+    np.testing.assert_array_equal(vel, vref[:, None, :] + _cross(w, rel))
+    # a steady rotation about z at 0.2 rad/s: d/dt (R(t) b) by central differences equals w x (R b)
+    om, h = 0.2, 1e-4
+    ts = np.array([1.0 - h, 1.0, 1.0 + h])
+    Rz = Rotation.from_rotvec(np.outer(om * ts, [0, 0, 1.0])).as_matrix()
+    p3, v3 = np.empty((3, n, 3)), np.empty((3, n, 3))
+    states_kernel(Rz, b, np.zeros((3, 3)), np.zeros((3, 3)), np.tile([0, 0, om], (3, 1)), p3, v3)
+    np.testing.assert_allclose(v3[1], (p3[2] - p3[0]) / (2 * h), rtol=0, atol=1e-7)

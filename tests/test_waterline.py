@@ -340,3 +340,22 @@ def test_waterline_factor_is_exactly_one_nine_sigma_up():
     from shipsim.backends.base import waterline_factor
 
     assert waterline_factor(np.array([9.0, 9.5, 50.0, np.inf]), 1.0).tolist() == [1.0, 1.0, 1.0, 1.0]
+
+
+def test_waterline_factor_kernel_against_scipy_erfc():
+    """The waterline factor's compiled loop (math.erfc) against scipy.special.erfc, an independent implementation:
+    within a few ulps over +-10 sigma, exactly 0 below -8 sigma and exactly 1 from 9 sigma up, NaN kept, and the
+    shape of the input kept."""
+    from scipy.special import erfc
+
+    from shipsim.backends.base import waterline_factor
+
+    sigma = 0.117
+    h = np.linspace(-10, 10, 20200).reshape(101, 200)[:, :-1] * sigma  # a non-contiguous view too
+    got = waterline_factor(h, sigma)
+    want = np.where(h < -8 * sigma, 0.0, 0.5 * erfc(-h / (sigma * np.sqrt(2.0))))
+    assert got.shape == h.shape
+    np.testing.assert_allclose(got, want, rtol=1e-14, atol=1e-300)
+    assert np.all(got[h < -8 * sigma] == 0.0) and np.all(got[h >= 9 * sigma] == 1.0)
+    assert np.isnan(waterline_factor(np.array([np.nan]), sigma)[0])
+    assert waterline_factor(np.array([np.inf, -np.inf]), sigma).tolist() == [1.0, 0.0]

@@ -155,9 +155,10 @@ def waterline_factor(h, sigma):
     h = np.asarray(h, float)
     if sigma <= 0:
         return (h >= 0.0).astype(float)
-    from scipy.special import erfc
+    from ._waterline import phi_kernel  # math.erfc in one compiled loop
 
-    return np.where(h < -8.0 * sigma, 0.0, 0.5 * erfc(-h / (sigma * np.sqrt(2.0))))
+    flat = np.ascontiguousarray(h).reshape(-1)
+    return phi_kernel(flat, float(sigma), np.empty_like(flat)).reshape(h.shape)
 
 
 class Backend:
@@ -285,7 +286,13 @@ def _point_rules(paths, block, scatterers, radar_position, sea=None):
         if below.any():
             paths.gain = np.where(below, 0.0, paths.gain)
     else:  # waves: the probability that the point is dry above the local surface
-        f = waterline_factor(block.positions[:, :, 2] - block.wave_elevation, block.waterline_sigma)
-        paths.gain = paths.gain * f[:, idx]
+        # only the paths of points near the water: the others' elevation is -inf, their factor exactly 1
+        near = np.isfinite(block.wave_elevation[0])[idx] if block.num_pulses else np.zeros(idx.size, bool)
+        if near.any():
+            pts = idx[near]
+            f = waterline_factor(block.positions[:, pts, 2] - block.wave_elevation[:, pts], block.waterline_sigma)
+            gain = np.array(paths.gain)
+            gain[:, near] *= f
+            paths.gain = gain
     paths.doppler = np.where(paths.gain != 0, paths.doppler, np.nan)
     return paths

@@ -58,7 +58,8 @@ class ShipTrack:
 
 
 def _rotate(R, b):
-    """R[t] @ b[n] for R [Nt, 3, 3] and b [N, 3] -> [Nt, N, 3], written out as elementwise products and sums: the
+    """(numpy twin of :func:`shipsim.ship._kinematics.states_kernel`, which tests it) R[t] @ b[n] for R [Nt, 3, 3]
+    and b [N, 3] -> [Nt, N, 3], written out as elementwise products and sums: the
     same IEEE operations in the same order on every machine and thread count (a BLAS matmul picks its kernel per
     CPU), and twice as quick as einsum here."""
     out = np.empty((R.shape[0], b.shape[0], 3))
@@ -69,7 +70,7 @@ def _rotate(R, b):
 
 
 def _cross(w, r):
-    """w x r for w [Nt, 3] and r [Nt, N, 3] -> [Nt, N, 3] (np.cross's result, without its broadcasting copies)."""
+    """(numpy twin of :func:`shipsim.ship._kinematics.states_kernel`) w x r for w [Nt, 3] and r [Nt, N, 3] -> [Nt, N, 3] (np.cross's result, without its broadcasting copies)."""
     out = np.empty_like(r)
     x, y, z = r[..., 0], r[..., 1], r[..., 2]
     wx, wy, wz = w[:, 0, None], w[:, 1, None], w[:, 2, None]
@@ -98,9 +99,13 @@ def scatterer_states(track, motion, body_points, sl=slice(None), angular=False):
     ez = np.array([0.0, 0.0, 1.0])
     ref = track.mean_position(t) + d[0][:, None] * ex + d[1][:, None] * ey + d[2][:, None] * ez
     vref = track.velocity[None, :] + v[0][:, None] * ex + v[1][:, None] * ey + v[2][:, None] * ez
-    rel = _rotate(R, np.asarray(body_points, dtype=float))
-    pos = ref[:, None, :] + rel
-    vel = vref[:, None, :] + _cross(w, rel)
+    b = np.ascontiguousarray(body_points, dtype=float).reshape(-1, 3)
+    from ._kinematics import states_kernel  # = ref + _rotate(R, b), vref + _cross(w, _rotate(R, b)), bit for bit
+
+    pos = np.empty((R.shape[0], b.shape[0], 3))
+    vel = np.empty_like(pos)
+    states_kernel(np.ascontiguousarray(R), b, np.ascontiguousarray(ref), np.ascontiguousarray(vref),
+                  np.ascontiguousarray(w), pos, vel)
     if angular:
         return pos, vel, ref, vref, R, w
     return pos, vel, ref, vref, R
