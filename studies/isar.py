@@ -89,7 +89,7 @@ def length_from_extent(ext, aspect, beam=BEAM):
 
 def run(out, quick=False):
     """Run the study; write the figures and return the markdown section."""
-    from shipsim.isar.extent import half_width, response_power
+    from shipsim.isar.extent import half_width, range_extent, range_profile, response_power
     from shipsim.isar.plots import _draw_image
     from shipsim.isar.product import result_arrays
     from shipsim.isar.truth import VIEW_TYPES
@@ -132,9 +132,13 @@ def run(out, quick=False):
         for name, (al, af) in (("ideal (truth)", ("ideal", "ideal")), ("correlation + PGA", ("correlation", "pga"))):
             o = _isar(plan, res, dataclasses.replace(plan.isar, range_alignment=al, autofocus=af))
             ext0, est0 = length_from_image(o["image"][0], o["range"], math.radians(aspect_deg))
+            # the crossings less the response's full width at -20 dB: right only for edges at the peak's level
+            cr = range_extent(range_profile(o["image"][0]), o["range"], 20.0)[1]["crossings"]
+            est_full = length_from_extent(cr[1] - cr[0] - 2 * width20, math.radians(aspect_deg))
             ext, est = length_from_image(o["image"][0], o["range"], math.radians(aspect_deg), resp)
             pts = float(np.ptp(o["scatterer_range"][0]))  # the truth: the points' own range extent
             lengths.append(dict(aspect=aspect_deg, comp=name, ext0=ext0, est0=est0, ext=ext, est=est, pts=pts,
+                                est_full=est_full,
                                 est_pts=length_from_extent(pts, math.radians(aspect_deg))))
     fig = new_figure((12.0, 2.9 * math.ceil(len(panels) / 4)))
     axs = []
@@ -232,14 +236,19 @@ def run(out, quick=False):
                   f"uncorrected). The corrected R_ext is {min(d1):+.2f} to {max(d1):+.2f} m from the points' own "
                   f"extent (uncorrected {min(d0):+.2f} to {max(d0):+.2f} m); it falls short where the outermost "
                   "scatterers are more than 20 dB under the profile's peak (they are not in the extent) or lie within "
-                  "a cell of a stronger one. Near broadside |cos a| is small (0.087 at 85 deg), so a range-only "
+                  "a cell of a stronger one. Subtracting the response's full -20 dB width from the profile's "
+                  "-20 dB crossings instead (right only where both ends are at the peak's level; the outermost "
+                  "scatterers are mostly well under it, where the response is narrower) over-corrects: "
+                  f"{100 * min(r['est_full'] / LENGTH - 1 for r in lengths):+.1f} to "
+                  f"{100 * max(r['est_full'] / LENGTH - 1 for r in lengths):+.1f} %, "
+                  f"{100 * (worst['est_full'] / LENGTH - 1):+.1f} % at {worst['aspect']} deg. Near broadside |cos a| is small (0.087 at 85 deg), so a range-only "
                   "estimate multiplies every error of R_ext by 1 / |cos a| = 11.5 there: at "
                   f"{worst['aspect']} deg the corrected estimate is {100 * (worst['est'] / LENGTH - 1):+.1f} %, "
                   f"of which the box model itself is {100 * (worst['est_pts'] / LENGTH - 1):+.1f} % (the points' own "
                   "extent, from the truth, gives the length to the error in the last column: the hull is not a box, "
                   f"its outermost points are not at the box's corners), which leaves the image {margin:.1f} % "
-                  f"({margin / 100 * LENGTH * math.cos(math.radians(worst['aspect'])):.2f} m of R_ext, under a "
-                  f"{float(o['range'][1] - o['range'][0]):.2f} m range cell) before the estimate leaves 10 %. "
+                  f"({margin / 100 * LENGTH * math.cos(math.radians(worst['aspect'])):.2f} m of R_ext; a range cell "
+                  f"is {float(o['range'][1] - o['range'][0]):.2f} m) before the estimate leaves 10 %. "
                   "The length there lies across the line of sight, and a side view (the roll-driven image of a ship "
                   "seen broadside, cross-range = height) does not hold it at all.", ""]
     return "\n".join(lines)
