@@ -835,3 +835,19 @@ def test_the_reason_for_no_data_scale_is_stored_beside_it(tmp_path, monkeypatch,
     assert printed.count("no |Omega_eff| from the data: ") == 2
     isar = read_result(tmp_path / "o" / "isar_small_isar.nc")["isar_omega_eff_data_reason"].values[0]
     assert [bool(r) for r in isar] == [False, True] * 2 and all(r in printed for r in isar if r)
+
+
+def test_extent_functions_name_their_bad_parameter():
+    from shipsim.isar import extent
+
+    resp = extent.response_power(LFMPulse(B, 1e-6, FS, "hann"))
+    r = np.arange(8.0)
+    for call, name in ((lambda: extent.range_extent(np.ones(8), r[:7]), "profile"),
+                       (lambda: extent.range_extent(np.zeros(8), r), "profile"),
+                       (lambda: extent.range_extent(-np.ones(8), r), "profile"),
+                       (lambda: extent.range_extent(np.ones(8), r, below_db=0.0), "below_db"),
+                       (lambda: extent.half_width(resp, -3.0), "level_db"),
+                       (lambda: extent.half_width(resp, 500.0), "level_db"),
+                       (lambda: extent.range_profile(np.ones(5)), "image")):
+        with pytest.raises(ValueError, match=f"^{name}: "):
+            call()
