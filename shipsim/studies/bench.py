@@ -33,7 +33,7 @@ from shipsim.resources import example_path
 #: runs in docs/benchmarks.md; said before a benchmark starts (under load expect up to 3x), the progress bars'
 #: ETA then follows the real rate
 EXPECTED_S = {"motion": (10, 5), "radar": (20, 10), "rt": (120, 40), "po": (450, 200), "startup": (160, 45),
-              "isar": (40, 15), "sweep": (360, 90), "accuracy": (660, 60), "clutter": (60, 20)}
+              "isar": (10, 8), "sweep": (360, 90), "accuracy": (660, 60), "clutter": (60, 20)}
 #: the benchmarks ``shipsim bench all`` runs (sweep is not in it: it runs the whole example sweep twice)
 ALL = ("motion", "radar", "rt", "po", "startup", "isar", "accuracy", "clutter")
 
