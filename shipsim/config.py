@@ -595,6 +595,11 @@ class Isar(_Section):
     start_s: NumberOrNull = Field(None, ge=0, description="start of the fixed window (default: centred in the "
                                                           "record)")
     hop_s: NumberOrNull = Field(None, gt=0, description="hop between the sequence's windows (default window_s)")
+    min_spread: Number = Field(1.0, ge=0, description="max_contrast: a window competes only if its Doppler spread "
+                               "is at least this times the record's median (1: the half of the record showing the "
+                               "most rotation; 0: any window)")
+    weight_spread: Flag = Field(True, description="max_contrast: score a window by its contrast times its Doppler "
+                                "spread over the median (false: contrast alone, which prefers a stalled rotation)")
     max_variation: Number = Field(0.25, gt=0, description="motion rule: largest std / mean of the effective "
                                                           "rotation rate over the window")
     range_alignment: Annotated[IsarAlignment, TEXT] = Field(

@@ -563,6 +563,34 @@ def test_isar_config_errors_name_the_key():
         config.validate({**SCENARIO, "isar": {"autofocus": "magic"}})
 
 
+def test_spread_rule_of_max_contrast_is_set_from_the_scenario(monkeypatch):
+    """isar.min_spread and isar.weight_spread reach the max-contrast search (plain maximum contrast with 0 and
+    false), and a negative min_spread is refused naming the key."""
+    from shipsim import config
+    from shipsim.errors import ConfigError
+    from shipsim.isar import selection
+    from shipsim.pipeline import build
+    from shipsim.pipeline.run import run
+
+    seen = []
+    real = selection.select_max_contrast
+
+    def spy(*a, **k):
+        seen.append((k["min_spread"], k["weight_spread"]))
+        return real(*a, **k)
+
+    monkeypatch.setattr(selection, "select_max_contrast", spy)
+    for extra, want in (({}, (1.0, True)), ({"min_spread": 0.0, "weight_spread": False}, (0.0, False))):
+        cfg = _cfg(selection="max_contrast", **extra)
+        p = build.plan(cfg)
+        assert (p.isar.min_spread, p.isar.weight_spread) == want
+        seen.clear()
+        run(cfg, plan=p)
+        assert seen and set(seen) == {want}
+    with pytest.raises(ConfigError, match=r"^isar.min_spread: .*-0.5"):
+        config.validate({**SCENARIO, "isar": {"enabled": True, "min_spread": -0.5}})
+
+
 def test_shipsim_isar_from_a_scenario_and_from_its_result_file(tmp_path, capsys):
     import yaml
 

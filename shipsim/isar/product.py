@@ -137,7 +137,8 @@ def isar_case(spec, echo, t, prf, wavelength, spacing, range0, gate_offset, mean
         focus = (lambda y: comp.apply_phase(y, _autofocus(y, spec.autofocus, search=True)))
         s, n, _ = selection.select_max_contrast(aligned, prf, spec.min_pulses, spec.max_pulses,
                                                 hop=max(1, spec.min_pulses // 2), num_lengths=4, window=spec.window,
-                                                focus=focus)
+                                                focus=focus, min_spread=spec.min_spread,
+                                                weight_spread=spec.weight_spread)
         windows = [(s, n)]
         scan_len = n
     elif spec.selection == "motion":

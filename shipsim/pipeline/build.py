@@ -715,7 +715,8 @@ def isar_spec(cfg, npulses, radar, scat):
     reach = float(np.max(np.linalg.norm(scat.positions, axis=1)))
     cells = c.range_cells if c.range_cells is not None else int(math.ceil(2 * (reach + 10.0) / radar.bin_spacing))
     return IsarSpec(selection=c.selection, window_pulses=win, min_pulses=lo, max_pulses=hi, start_pulse=start,
-                    hop_pulses=max(hop, 1), max_windows=int(c.max_windows), max_variation=float(c.max_variation),
+                    hop_pulses=max(hop, 1), max_windows=int(c.max_windows), min_spread=float(c.min_spread),
+                    weight_spread=bool(c.weight_spread), max_variation=float(c.max_variation),
                     range_alignment=c.range_alignment, autofocus=c.autofocus, formation=c.formation,
                     window=c.window, rid_pulses=rid, doppler_bins=c.doppler_bins, range_cells=int(cells))
 

@@ -186,7 +186,8 @@ class Switches:
 class IsarSpec:
     """The ISAR product (the scenario's ``isar:`` section, in pulses): ``selection`` ('max_contrast', 'motion',
     'fixed', 'sequence'); ``window_pulses``, ``min_pulses``, ``max_pulses`` (the max_contrast search),
-    ``start_pulse`` (fixed), ``hop_pulses`` (sequence), ``max_windows``; ``max_variation`` [-] (motion rule);
+    ``start_pulse`` (fixed), ``hop_pulses`` (sequence), ``max_windows``; ``min_spread`` [-] and ``weight_spread``
+    (the max_contrast search's Doppler-spread rule); ``max_variation`` [-] (motion rule);
     ``range_alignment``, ``autofocus``, ``formation``, ``window`` (taper); ``rid_pulses`` (stft / spwvd window);
     ``doppler_bins`` (None: 2x the window, at most 4096); ``range_cells`` of an image about the mean track."""
 
@@ -197,6 +198,8 @@ class IsarSpec:
     start_pulse: int
     hop_pulses: int
     max_windows: int
+    min_spread: float
+    weight_spread: bool
     max_variation: float
     range_alignment: str
     autofocus: str
