@@ -315,7 +315,7 @@ def _near_case(sea_state):
 @pytest.mark.parametrize("sea_state", [4, 6])
 def test_elevation_near_is_the_exact_elevation_where_it_matters(sea_state):
     """Points skipped (-inf) have a waterline factor of exactly 1 on every pulse with the exact elevation; the
-    others get the exact elevation within INTERP_TOL sigma_w (a cubic spline between exact knots), exactly with
+    others get the exact elevation within INTERP_TOL sigma_w (a local Lagrange interpolant between exact knots), exactly with
     interp=1; the spline's knots are spaced more than one pulse apart (work is removed)."""
     from shipsim.clutter.spectrum import INTERP_TOL
     from shipsim.backends.base import waterline_factor
@@ -334,6 +334,36 @@ def test_elevation_near_is_the_exact_elevation_where_it_matters(sea_state):
     every = waves.elevation_near(t, pos, vel, sigma, interp=1)
     np.testing.assert_array_equal(every[:, ~skipped], exact[:, ~skipped])
     assert 0 < skipped.sum() < skipped.size  # both kinds occur: the test tests both branches
+
+
+@pytest.mark.parametrize("amplitude,omega_m", [(5.0, 0.6), (2.0, 2.0), (0.5, 6.0), (0.3, 8.0)])
+def test_elevation_near_bound_holds_for_an_accelerating_point(amplitude, omega_m):
+    """A point swinging across a short wave (accelerations 1.8 to 19 m/s^2, up to 10x a ship's): the chosen knot
+    spacing keeps the interpolated elevation within INTERP_TOL sigma of the exact sum on every pulse, the block's
+    ends included (the knots never leave the point's real path), and interpolates (knots more than a pulse
+    apart)."""
+    import math
+
+    from shipsim.clutter import spectrum as S
+    from shipsim.clutter.spectrum import INTERP_TOL, WaveField
+
+    om = np.array([2.5])
+    wf = WaveField(om, np.array([math.pi]), np.array([0.05 + 0j]), 0.0, np.zeros(3))
+    dt, npul = 0.002, 1000
+    t = 100.0 + np.arange(npul) * dt  # not at zero: the times' own rounding must not break the even spacing
+    x = amplitude * np.sin(omega_m * t)
+    pos, vel = np.zeros((npul, 1, 3)), np.zeros((npul, 1, 3))
+    pos[:, 0, 0], vel[:, 0, 0] = x, amplitude * omega_m * np.cos(omega_m * t)
+    sigma = 1e-3
+    exact = wf.elevation(t, pos[..., 0], pos[..., 1])
+    near = wf.elevation_near(t, pos, vel, sigma, margin=1e9)
+    assert np.max(np.abs(near - exact)) <= INTERP_TOL * sigma
+    assert 0 < np.count_nonzero(near[:, 0] != exact[:, 0])  # interpolated somewhere
+    k = om[0] ** 2 / 9.80665
+    # the bound against its definition: a pure rate gives r^6; the curvature and its turning add to it
+    assert S.sixth_derivative_bound(3.0, 0.0) == 3.0**6
+    assert S.sixth_derivative_bound(1.0, 1.0, 1.0) == 203  # B_6(1, ..., 1): the Bell number of 6
+    assert S.sixth_derivative_bound(3.0, k * amplitude * omega_m**2, omega_m) > 3.0**6
 
 
 def test_waterline_factor_is_exactly_one_nine_sigma_up():

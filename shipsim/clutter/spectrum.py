@@ -56,7 +56,8 @@ LAGRANGE_C = (2.5 * 1.5 * 0.5) ** 2 / 720.0
 
 def lagrange_weights(s):
     """Weights [len(s), 6] of the interpolant through the knots at offsets :data:`LAGRANGE_NODES` (in knot
-    spacings) at fractions ``s`` in [0, 1): exactly (1, 0, ..., 0) at s = 0 (a knot keeps its exact value)."""
+    spacings) at fractions ``s`` in [0, 1): exactly 1 for node 0 and 0 for the others at s = 0 (a knot keeps its
+    exact value)."""
     s = np.asarray(s, float)[:, None]
     nodes = LAGRANGE_NODES.astype(float)
     w = np.ones((s.shape[0], nodes.size))
@@ -65,6 +66,20 @@ def lagrange_weights(s):
             if b != a:
                 w[:, i] *= (s[:, 0] - b) / (a - b)
     return w
+
+
+def sixth_derivative_bound(rate, curvature, motion_frequency=0.0):
+    """Bound [1/s^6] of |d^6/dt^6 cos(theta(t))| when |theta'| <= ``rate`` [rad/s] and |theta^(m)| <= ``curvature``
+    w^(m-2) for m = 2..6, w = ``motion_frequency`` [rad/s] (Faa di Bruno: the complete Bell polynomial
+    B_6(x_1, ..., x_6) of those bounds). For a component of the sea at a point of the ship, theta' = omega -
+    k . v and theta^(m) = -k . r^(m): ``curvature`` is k |a| and w bounds how fast the point's acceleration turns
+    (|jerk| / |a|, the ship's motion frequencies)."""
+    x1 = np.asarray(rate, float)
+    q = np.asarray(curvature, float)
+    w = float(motion_frequency)
+    x2, x3, x4, x5, x6 = q, q * w, q * w**2, q * w**3, q * w**4
+    return (x1**6 + 15 * x1**4 * x2 + 20 * x1**3 * x3 + 45 * x1**2 * x2**2 + 15 * x1**2 * x4 + 60 * x1 * x2 * x3
+            + 15 * x2**3 + 6 * x1 * x5 + 15 * x2 * x4 + 10 * x3**2 + x6)
 
 
 class WaveField:
@@ -108,12 +123,15 @@ class WaveField:
 
     def elevation_near(self, t, positions, velocities, sigma, margin=9.0, stride=32, interp=None):
         """:meth:`elevation` at the points that can come near the water line, ``-inf`` at those that cannot: [m]
-        [P, M] for earth ``positions`` [m] and ``velocities`` [m/s] [P, M, 3] at times ``t`` [s] [P].
+        [P, M] for earth ``positions`` [m] and ``velocities`` [m/s] [P, M, 3] at times ``t`` [s] [P]. A column
+        is either all ``-inf`` or all finite.
 
         **Rates.** At a point moving at v, component n's phase changes at omega_n - k_n (e_n . v) (e_n its unit
         travel direction): with v = v_bar + dv (v_bar the block's mean horizontal velocity, the ship's way), at
         most Omega_n = |omega_n - k_n (e_n . v_bar)| + k_n |dv| (the encounter frequency of the component, plus
-        the point's own motion).
+        the point's own motion); its higher derivatives are -k_n (e_n . r^(m)), bounded by k_n |a| w^(m-2) (a the
+        points' largest horizontal acceleration, w = |jerk| / |a| how fast it turns: both from the velocities'
+        differences between pulses).
 
         **Screen.** The elevation is first evaluated every ``stride`` pulses (and at the last). Between two of
         those samples a point's height above the surface, h = z - zeta, changes at most at the rate |v_z| +
@@ -122,15 +140,15 @@ class WaveField:
         its :func:`shipsim.backends.base.waterline_factor` is exactly 1 (Phi(9) rounds to 1 in float64), and its
         elevation is not computed (``-inf``, whose factor is the same exact 1).
 
-        **The others** are evaluated exactly every ``interp`` pulses and interpolated between by the local
-        Lagrange polynomial through the 6 knots around each interval (:data:`LAGRANGE_NODES`; the knots before
-        the first pulse and after the last are taken on the points' paths continued at their edge velocity, so
-        the edges are interpolated like the middle), or exactly on every pulse with ``interp`` = 1. ``interp``
-        None: the largest knot spacing h (at most :data:`INTERP_MAX` pulses) whose error bound
-        :data:`LAGRANGE_C` h^6 sum_n |c_n| Omega_n^6 is within :data:`INTERP_TOL` ``sigma`` (tested against the
-        exact sum). Pulse times must be evenly spaced for the interpolant (else every pulse is exact). In a
-        seaway most of a ship stands metres above the water and the surface varies slowly at the ship: this
-        removes most of the work (one cosine per point, pulse and component)."""
+        **The others** are evaluated exactly at knots every ``interp`` pulses and interpolated between by the
+        local Lagrange polynomial through the 6 knots around each interval (:data:`LAGRANGE_NODES`); the pulses
+        near the block's ends, where the 6 knots would reach past its first or last pulse, are evaluated exactly
+        (every knot lies on the points' real paths), and so is every pulse with ``interp`` = 1 or unevenly
+        spaced times. ``interp`` None: the largest knot spacing h (at most :data:`INTERP_MAX` pulses) whose error
+        bound :data:`LAGRANGE_C` h^6 sum_n |c_n| :func:`sixth_derivative_bound` (Omega_n, k_n |a|, w) is within
+        :data:`INTERP_TOL` ``sigma`` (tested against the exact sum, an accelerating point included). In a seaway
+        most of a ship stands metres above the water and the surface varies slowly at the ship: this removes most
+        of the work (one cosine per point, pulse and component)."""
         t = np.ascontiguousarray(t, float)
         pos = np.asarray(positions, float)
         vel = np.asarray(velocities, float)
@@ -152,27 +170,39 @@ class WaveField:
             return out
         sel = np.flatnonzero(near)
         dt = float(t[1] - t[0]) if npul > 1 else 1.0
-        even = npul > 1 and dt > 0 and bool(np.all(np.abs(np.diff(t) - dt) <= 1e-9 * dt))
-        if interp is None:
-            b6 = float(np.sum(amp * (enc + self.k * float(np.max(dv[sel]))) ** 6))
-            h = (INTERP_TOL * sigma / (LAGRANGE_C * b6)) ** (1 / 6) if b6 > 0 else np.inf
-            interp = int(min(INTERP_MAX, max(1, math.floor(h / dt)))) if even else 1
+        # evenly spaced (to rounding of the times themselves: they may be large)
+        even = npul > 1 and dt > 0 and bool(np.all(np.abs(np.diff(t) - dt) <= 1e-6 * dt))
+        if not even:
+            interp = 1
+        elif interp is None:
+            # the points' largest horizontal acceleration [m/s^2] and jerk [m/s^3], from the velocities' differences
+            a_h = (vel[1:, sel, :2] - vel[:-1, sel, :2]) / dt
+            acc = float(np.max(np.hypot(a_h[..., 0], a_h[..., 1]))) if npul > 1 else 0.0
+            j_h = (a_h[1:] - a_h[:-1]) / dt
+            jerk = float(np.max(np.hypot(j_h[..., 0], j_h[..., 1]))) if npul > 2 else 0.0
+            w_m = jerk / acc if acc > 0 else 0.0  # how fast the acceleration turns [rad/s]
+            b6 = float(np.sum(amp * sixth_derivative_bound(enc + self.k * float(np.max(dv[sel])), self.k * acc, w_m)))
+            h = (INTERP_TOL * sigma / (LAGRANGE_C * b6)) ** (1 / 6) if b6 > 0 else math.inf
+            interp = int(min(INTERP_MAX, max(1, math.floor(h / dt)))) if math.isfinite(h) else INTERP_MAX
         hk = max(1, int(interp))
-        last = (npul - 1) // hk  # the interval of the last pulse
-        q = np.arange(-2, last + 4) * hk  # knot pulse indices (-2 .. last + 3 knot spacings)
-        if hk == 1 or q.size >= npul:  # every pulse anyway
+        nk = (npul - 1) // hk + 1  # knots at pulses 0, hk, ..., (nk - 1) hk: all on the block's pulses
+        j = np.arange(npul) // hk  # the interval of each pulse
+        inner = (j >= 2) & (j + 3 <= nk - 1)  # the 6 knots of its interval are all knots of the block
+        if hk == 1 or not inner.any() or nk + np.count_nonzero(~inner) >= npul:  # every pulse anyway
             out[:, sel] = self.elevation(t, pos[:, sel, 0], pos[:, sel, 1])
             return out
-        inside = np.clip(q, 0, npul - 1)
-        tq = t[inside] + (q - inside) * dt  # the pulse times inside, continued evenly outside
-        # knots outside the block: the points' paths continued at their edge velocity (a smooth continuation)
-        kp = pos[inside][:, sel, :2] + vel[inside][:, sel, :2] * (tq - t[inside])[:, None, None]
-        exact = self.elevation(tq, kp[..., 0], kp[..., 1])  # [K, S]
-        j = np.arange(npul) // hk  # the interval of each pulse
-        w = lagrange_weights((np.arange(npul) - j * hk) / hk)  # [P, 6]
-        val = w[:, 0, None] * exact[j]
+        q = np.arange(nk) * hk
+        exact = self.elevation(t[q], pos[q][:, sel, 0], pos[q][:, sel, 1])  # [K, S]
+        val = np.empty((npul, sel.size))
+        pi = np.flatnonzero(inner)
+        ji = j[pi]
+        w = lagrange_weights((pi - ji * hk) / hk)  # [P', 6]
+        acc_v = w[:, 0, None] * exact[ji - 2]
         for i in range(1, LAGRANGE_NODES.size):  # a fixed order of the six terms
-            val = val + w[:, i, None] * exact[j + i]
+            acc_v = acc_v + w[:, i, None] * exact[ji + LAGRANGE_NODES[i]]
+        val[pi] = acc_v
+        edge = np.flatnonzero(~inner)  # near the block's ends: exact
+        val[edge] = self.elevation(t[edge], pos[edge][:, sel, 0], pos[edge][:, sel, 1])
         out[:, sel] = val
         return out
 
