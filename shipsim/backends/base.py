@@ -102,7 +102,8 @@ class PoseBlock:
     angular_velocity: Optional[np.ndarray] = None
     #: wave elevation [m] [P, N] of the run's wave field at the scattering points (earth x, y of ``positions``),
     #: None in a still sea, ``-inf`` for a point that stays so far above the water over the block that its
-    #: waterline factor is exactly 1 (:meth:`shipsim.clutter.spectrum.WaveField.elevation_near`: not computed);
+    #: waterline factor is exactly 1 (:meth:`shipsim.clutter.spectrum.WaveField.elevation_near`: not computed;
+    #: a point's column is then ``-inf`` on every pulse of the block, and the rules skip it);
     #: ``waterline_sigma`` [m] the spread of the water line about it (:func:`waterline_factor`)
     wave_elevation: Optional[np.ndarray] = None
     waterline_sigma: float = 0.0
@@ -286,8 +287,9 @@ def _point_rules(paths, block, scatterers, radar_position, sea=None):
         if below.any():
             paths.gain = np.where(below, 0.0, paths.gain)
     else:  # waves: the probability that the point is dry above the local surface
-        # only the paths of points near the water: the others' elevation is -inf, their factor exactly 1
-        near = np.isfinite(block.wave_elevation[0])[idx] if block.num_pulses else np.zeros(idx.size, bool)
+        # only the paths of points near the water: the others' elevation is -inf on every pulse of the block
+        # (WaveField.elevation_near), their factor exactly 1; a NaN goes through the factor as before
+        near = ~np.isneginf(block.wave_elevation[0])[idx] if block.num_pulses else np.zeros(idx.size, bool)
         if near.any():
             pts = idx[near]
             f = waterline_factor(block.positions[:, pts, 2] - block.wave_elevation[:, pts], block.waterline_sigma)
