@@ -357,6 +357,18 @@ def test_max_contrast_window_is_where_the_rotation_is_large_and_steady():
         selection.fixed_window(9.5, 1.0, prf, n)
 
 
+def test_max_contrast_with_an_unreachable_min_spread_warns_and_chooses_among_all():
+    """A min_spread above every window's spread (the median's 1000 times) leaves no candidate: a warning names
+    isar.min_spread, and the window is the one the rule would choose with min_spread 0 (not the grid's first)."""
+    prf, n = 250.0, 2500
+    angle = lambda t: math.radians(4.0) * np.sin(2 * math.pi * (t - 1.0) / 8.0)
+    x = ideal(point_ship(angle=angle, omega=(0, 0, 1), n=n, prf=prf, body=LADDER))
+    free = selection.select_max_contrast(x, prf, 96, 512, hop=32, min_spread=0.0)
+    with pytest.warns(UserWarning, match=r"^isar.min_spread 1000: no window"):
+        got = selection.select_max_contrast(x, prf, 96, 512, hop=32, min_spread=1000.0)
+    assert got == free and got[0] != 0
+
+
 def test_max_contrast_in_a_seaway_chooses_a_window_where_the_ship_turns_fast():
     """A ship rolling 4 deg (pitching, yawing less) seen bow-on: the plain maximum contrast (the brute force's best)
     is a window where the rotation stalls; with the Doppler-spread rule the chosen window's true |Omega_eff| is in

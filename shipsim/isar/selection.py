@@ -93,7 +93,8 @@ def select_max_contrast(data, prf, min_length, max_length, hop=None, num_lengths
     competes only if D >= ``min_spread`` D_med (1: the half of the record where the data show the most rotation),
     and its score is the contrast IC times D / D_med (``weight_spread``; else IC): a sharp image that also spans
     many Doppler cells. ``min_spread`` 0 and ``weight_spread`` False is the plain maximum contrast, which prefers
-    windows where the rotation stalls (docs/isar.md)."""
+    windows where the rotation stalls (docs/isar.md). When no window reaches ``min_spread`` D_med (a value above
+    1 can ask for more than any window has), a warning says so and the window is chosen among all."""
     a = np.asarray(data)
     P = a.shape[0]
     min_length, max_length = int(min_length), int(min(max_length, P))
@@ -116,6 +117,13 @@ def select_max_contrast(data, prf, min_length, max_length, hop=None, num_lengths
 
     sc = np.array([[score(ic[a, b], spr[a, b], lengths[a]) if np.isfinite(ic[a, b]) else -math.inf
                     for b in range(starts.size)] for a in range(lengths.size)])
+    if min_spread > 0 and np.isfinite(ic).any() and not np.isfinite(sc).any():
+        import warnings
+
+        warnings.warn(f"isar.min_spread {min_spread:g}: no window's Doppler spread reaches {min_spread:g} x the "
+                      "record's median; the window is chosen among all (min_spread 0)", UserWarning, stacklevel=2)
+        return select_max_contrast(a, prf, min_length, max_length, hop, num_lengths, window, focus, min_spread=0.0,
+                                   weight_spread=weight_spread)
     i, j = np.unravel_index(int(np.argmax(sc)), sc.shape)
     best = (int(starts[j]), int(lengths[i]))
     best_c, best_ic = float(sc[i, j]), float(ic[i, j])
