@@ -95,6 +95,21 @@ def margins(fig, left, right, bottom, top, hspace=0.0, wspace=0.0, rows=1, cols=
             "hspace": hspace / ah, "wspace": wspace / aw}
 
 
+def fit_left(fig, axes, least_in):
+    """Widen the left margin of the grid of ``axes`` (one gridspec) to hold their y tick labels and y labels,
+    at least ``least_in`` [in]: the y axes' text is measured once on the figure's renderer (a few ms, no draw),
+    so a sea state whose angles print as "-0.0002" gets the room it needs."""
+    r = fig.canvas.get_renderer()
+    need = max(ax.bbox.x0 - ax.yaxis.get_tightbbox(r).x0 for ax in axes) / fig.dpi + 0.1  # [in]
+    if need > least_in:
+        gs = axes[0].get_gridspec()
+        gs.update(left=need / fig.get_size_inches()[0])
+        for ax in fig.axes:  # GridSpec.update moves only pyplot's figures' axes
+            spec = ax.get_subplotspec() if hasattr(ax, "get_subplotspec") else None
+            if spec is not None and spec.get_gridspec() is gs:
+                ax.set_position(spec.get_position(fig))
+
+
 def save_figure(fig, path, overwrite=False):
     """Save ``fig`` atomically (never over an existing file unless ``overwrite``) in the format of the file's
     suffix (:data:`FORMATS`; PNG otherwise) at :func:`figure_dpi`; a pyplot figure is closed."""
@@ -302,7 +317,8 @@ def _spectrogram_figure(ds, dyn_db=40.0):
         a.tick_params(labelbottom=False)
     step = _every(ds)
     t = ds["slow_time"].values[::step]
-    main = names.index("all") if "all" in names else 0
+    main = names.index("all") if "all" in names else next(
+        (k for k, d in enumerate(dofs) if "pitch" in d or "roll" in d), 0)  # the first case that has them
     mot = ds["motion"][main, :, ::step].values
     ax = axes[0]
     for d in ("pitch", "roll"):
@@ -328,6 +344,7 @@ def _spectrogram_figure(ds, dyn_db=40.0):
                                    f" analytic extent {ext[k]:.1f} Hz{wtxt if k == 0 else ''}", dyn_db=dyn_db,
                          legend=k == 0, xlabel=k == n - 1, ref_db=ref, lim=lim, arrays=arrays[k])
     _colorbar(fig, im, None, "dB re max of all cases", -dyn_db, cax=fig.add_subplot(gs[1:, 1]))
+    fit_left(fig, axes, 0.75)
     return fig
 
 
@@ -415,6 +432,7 @@ def _sea_figure(spectrum, speed, chi, rao):
     for a in axes:
         _light(a)
         a.set_xlim(0.0, hi)
+    fit_left(fig, axes[:1], 0.8)
     return fig
 
 

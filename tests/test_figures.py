@@ -151,8 +151,36 @@ def _overlap_px(a, b):
     return min(a.x1, b.x1) - max(a.x0, b.x0), min(a.y1, b.y1) - max(a.y0, b.y0)
 
 
+CALM = """name: calm_six_cases
+duration_s: 1.2
+sea: {sea_state: 1}
+motion: {num_frequencies: 30}
+radar: {noise: false}
+outputs: {figures: false}
+cases:
+  - {name: heave_only, dofs: [heave]}
+  - {name: roll_only, dofs: [roll]}
+  - {name: pitch_only, dofs: [pitch]}
+  - {name: yaw_only, dofs: [yaw]}
+  - {name: surge_only, dofs: [surge]}
+  - {name: sway_only, dofs: [sway]}
+"""
+
+
+@pytest.fixture(scope="module")
+def calm_result(tmp_path_factory):
+    """Sea state 1 (angles of about 1e-4 deg: wide tick labels) and six single-DOF cases."""
+    d = tmp_path_factory.mktemp("calm")
+    y = d / "calm.yaml"
+    y.write_text(CALM)
+    assert main(["run", str(y), "--out", str(d / "r"), "--quiet"]) == 0
+    return d / "r" / "calm_six_cases.nc"
+
+
 @pytest.mark.filterwarnings("ignore:Degrees of freedom")
-def test_run_figures_fixed_layout_keeps_every_text_inside_and_apart(result):
+@pytest.mark.parametrize("which", ["result", "calm_result"])
+def test_run_figures_fixed_layout_keeps_every_text_inside_and_apart(which, request):
+    result = request.getfixturevalue(which)
     """The run's three figures are laid out with fixed margins (no constrained layout: plotting.margins), so
     this checks what the layout engine would have ensured: every drawn text (titles, labels, tick labels, colour
     bar labels, legends) lies inside the figure, and no two axes' boxes with their text overlap."""
