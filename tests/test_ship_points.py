@@ -53,6 +53,17 @@ def test_finished_point_set_is_cached_on_disk(tmp_path, monkeypatch):
     files[0].write_bytes(files[0].read_bytes()[:-8])  # truncated: a miss, rebuilt
     hull_points(m, 0.1, grazing_rad=0.004)
     assert calls == [1, 1]
+    # entries that pass the checksum but are not a consistent point set: misses, rebuilt (no traceback)
+    from shipsim import cache
+
+    key = files[0].stem
+    good = cache.load("hull_points", key)
+    for bad in ({**good, "positions": good["positions"][:-1]}, {**good, "labels": np.array([255, 0], np.int64)},
+                {k: v for k, v in good.items() if k != "labels"}, {**good, "rcs": -good["rcs"]}):
+        cache.store("hull_points", key, bad)
+        again = hull_points(m, 0.1, grazing_rad=0.004)
+        np.testing.assert_array_equal(again.positions, first.positions)
+    assert len(calls) == 6
 
 
 def _po_rcs(bearings, freq=3.0e9):

@@ -342,22 +342,46 @@ def hull_points(model_or_mesh, wavelength, spacing=DEFAULT_SPACING, grazing_rad=
         part_of = np.zeros(len(fac), int)
         names = ["hull"]
         source = "points of the hull mesh"
+    vert = np.asarray(vert, dtype=float)  # computed in float64 whatever the mesh's type (the key is of these bytes)
+    fac = np.asarray(fac)
     mesh_hash = hashlib.sha256(np.ascontiguousarray(vert, "<f8").tobytes() + np.ascontiguousarray(fac, "<i8").tobytes()
                                + np.ascontiguousarray(part_of, "<i8").tobytes()).hexdigest()
     here = Path(__file__).parent
-    key = cache.key_of({"mesh": mesh_hash, "names": names, "source": source, "wavelength": repr(float(wavelength)),
+    import scipy
+
+    key = cache.key_of({"mesh": mesh_hash, "scipy": scipy.__version__, "names": names, "source": source, "wavelength": repr(float(wavelength)),
                         "spacing": repr(float(spacing)), "grazing": repr(float(grazing_rad)),
                         "code": cache.code_digest(here / "points.py", here / "meshops.py", here / "scatterers.py")})
-    hit = cache.load("hull_points", key)
+    hit = _cached_points(cache.load("hull_points", key), source)
     if hit is not None:
-        labels = json.loads(hit["labels"].astype(np.uint8).tobytes().decode())
-        return ScattererSet(np.array(hit["positions"]), np.array(hit["rcs"]), labels, source=source,
-                            normals=np.array(hit["normals"]), lobe_exponent=np.array(hit["lobe_exponent"]))
+        return hit
     out = _hull_points(vert, fac, part_of, names, source, wavelength, spacing, grazing_rad)
     text = np.frombuffer(json.dumps(out.labels).encode(), np.uint8).astype(np.int64)
     cache.store("hull_points", key, {"positions": out.positions, "rcs": out.rcs, "normals": out.normals,
                                      "lobe_exponent": out.lobe_exponent, "labels": text})
     return out
+
+
+def _cached_points(hit, source):
+    """The ScattererSet of a cache file's arrays, or None when they are not a whole, consistent point set (any
+    damage that passed the file's checksum: a miss, rebuilt)."""
+    import json
+
+    from .scatterers import ScattererSet
+
+    if hit is None:
+        return None
+    try:
+        pos, rcs, nrm, lobe = (np.array(hit[k], dtype=float) for k in ("positions", "rcs", "normals",
+                                                                        "lobe_exponent"))
+        labels = json.loads(np.asarray(hit["labels"]).astype(np.uint8).tobytes().decode())
+        n = rcs.shape[0]
+        if not (pos.shape == (n, 3) and nrm.shape == (n, 3) and lobe.shape == (n,) and isinstance(labels, list)
+                and len(labels) == n and all(isinstance(x, str) for x in labels)):
+            return None
+        return ScattererSet(pos, rcs, labels, source=source, normals=nrm, lobe_exponent=lobe)
+    except Exception:  # noqa: BLE001 - a damaged entry is a miss
+        return None
 
 
 def _hull_points(vert, fac, part_of, names, source, wavelength, spacing, grazing_rad):
