@@ -39,3 +39,14 @@ def quick_config(base, **over):
         else:
             d[k] = v
     return config.resolve(d)
+
+
+def run_yaml(folder, text, name):
+    """``shipsim run`` of the scenario ``text`` (YAML, its ``name:`` = ``name``) written into ``folder``, quietly;
+    returns the result file's path (``folder/r/name.nc``)."""
+    from shipsim.cli import main
+
+    y = folder / f"{name}.yaml"
+    y.write_text(text)
+    assert main(["run", str(y), "--out", str(folder / "r"), "--quiet"]) == 0
+    return folder / "r" / f"{name}.nc"

@@ -12,6 +12,8 @@ import pytest
 from shipsim import io, plotting
 from shipsim.cli import main
 
+from helpers import run_yaml
+
 ROOT = Path(__file__).resolve().parents[1]
 TINY = """name: tiny
 duration_s: 1.2
@@ -27,11 +29,7 @@ cases:
 
 @pytest.fixture(scope="module")
 def result(tmp_path_factory):
-    d = tmp_path_factory.mktemp("figs")
-    y = d / "tiny.yaml"
-    y.write_text(TINY)
-    assert main(["run", str(y), "--out", str(d / "r"), "--quiet"]) == 0
-    return d / "r" / "tiny.nc"
+    return run_yaml(tmp_path_factory.mktemp("figs"), TINY, "tiny")
 
 
 def _images(fig):
@@ -170,11 +168,7 @@ cases:
 @pytest.fixture(scope="module")
 def calm_result(tmp_path_factory):
     """Sea state 1 (angles of about 1e-4 deg: wide tick labels) and six single-DOF cases."""
-    d = tmp_path_factory.mktemp("calm")
-    y = d / "calm.yaml"
-    y.write_text(CALM)
-    assert main(["run", str(y), "--out", str(d / "r"), "--quiet"]) == 0
-    return d / "r" / "calm_six_cases.nc"
+    return run_yaml(tmp_path_factory.mktemp("calm"), CALM, "calm_six_cases")
 
 
 @pytest.mark.filterwarnings("ignore:Degrees of freedom")

@@ -10,6 +10,8 @@ import pytest
 
 from shipsim.cli import main
 
+from helpers import run_yaml
+
 TINY = """name: tiny
 duration_s: 0.6
 motion: {num_frequencies: 30}
@@ -20,11 +22,7 @@ outputs: {figures: false}
 
 @pytest.fixture(scope="module")
 def result(tmp_path_factory):
-    d = tmp_path_factory.mktemp("plot")
-    y = d / "tiny.yaml"
-    y.write_text(TINY)
-    assert main(["run", str(y), "--out", str(d / "r"), "--quiet"]) == 0
-    return d / "r" / "tiny.nc"
+    return run_yaml(tmp_path_factory.mktemp("plot"), TINY, "tiny")
 
 
 def _plot(path, out, capsys):

@@ -70,7 +70,8 @@ def _rotate(R, b):
 
 
 def _cross(w, r):
-    """(numpy twin of :func:`shipsim.ship._kinematics.states_kernel`) w x r for w [Nt, 3] and r [Nt, N, 3] -> [Nt, N, 3] (np.cross's result, without its broadcasting copies)."""
+    """(numpy twin of :func:`shipsim.ship._kinematics.states_kernel`) w x r for w [Nt, 3] and r [Nt, N, 3] ->
+    [Nt, N, 3] (np.cross's result, without its broadcasting copies)."""
     out = np.empty_like(r)
     x, y, z = r[..., 0], r[..., 1], r[..., 2]
     wx, wy, wz = w[:, 0, None], w[:, 1, None], w[:, 2, None]

@@ -36,7 +36,7 @@ import math
 
 import numpy as np
 
-from .meshops import _merge_vertices, clip_mesh
+from .meshops import _merge_vertices, clip_mesh, mesh_sha256
 
 #: sample spacing over a plate for its height profile and its shadowing [m]
 SAMPLE_M = 0.2
@@ -180,13 +180,9 @@ def _plate_geometry(vertices, faces, sample=SAMPLE_M):
     whole mesh: seconds for the LCU), so it is kept per mesh in the process and on disk (:mod:`shipsim.cache`,
     namespace ``hull_plates``: keyed by the mesh's bytes, ``sample`` and the code of this module and of
     :mod:`shipsim.ship.meshops`; verified on read)."""
-    import hashlib
-
     from .. import cache
 
-    mesh_hash = hashlib.sha256(np.ascontiguousarray(vertices, "<f8").tobytes()
-                               + np.ascontiguousarray(faces, "<i8").tobytes()).hexdigest()
-    key = cache.key_of({"mesh": mesh_hash, "sample": repr(sample), "code": _code()})
+    key = cache.key_of({"mesh": mesh_sha256(vertices, faces), "sample": repr(sample), "code": _code()})
     if key in _GEOMETRY:
         return _GEOMETRY[key]
     hit = cache.load("hull_plates", key)
@@ -217,20 +213,21 @@ def _plate_geometry(vertices, faces, sample=SAMPLE_M):
     return _GEOMETRY[key]
 
 
-_CODE = None
+_CODES = {}
 
 
-def _code():
-    """SHA-256 of this module's and meshops' code (the plates' cache key)."""
-    global _CODE
-    if _CODE is None:
+def _code(*modules):
+    """SHA-256 of the code of this module, meshops and ``modules`` (file names beside them), read once per
+    process (the plates' and the points' cache keys)."""
+    names = ("points.py", "meshops.py", *modules)
+    if names not in _CODES:
         from pathlib import Path
 
         from .. import cache
 
         here = Path(__file__).parent
-        _CODE = cache.code_digest(here / "points.py", here / "meshops.py")
-    return _CODE
+        _CODES[names] = cache.code_digest(*(here / n for n in names))
+    return _CODES[names]
 
 
 def _pack(geometry):
@@ -327,10 +324,10 @@ def hull_points(model_or_mesh, wavelength, spacing=DEFAULT_SPACING, grazing_rad=
     then neither builds it nor imports what builds it."""
     import hashlib
     import json
-    from pathlib import Path
+
+    import scipy
 
     from .. import cache
-    from .scatterers import ScattererSet
 
     if hasattr(model_or_mesh, "mesh"):
         vert, fac = model_or_mesh.mesh()
@@ -344,14 +341,11 @@ def hull_points(model_or_mesh, wavelength, spacing=DEFAULT_SPACING, grazing_rad=
         source = "points of the hull mesh"
     vert = np.asarray(vert, dtype=float)  # computed in float64 whatever the mesh's type (the key is of these bytes)
     fac = np.asarray(fac)
-    mesh_hash = hashlib.sha256(np.ascontiguousarray(vert, "<f8").tobytes() + np.ascontiguousarray(fac, "<i8").tobytes()
-                               + np.ascontiguousarray(part_of, "<i8").tobytes()).hexdigest()
-    here = Path(__file__).parent
-    import scipy
-
-    key = cache.key_of({"mesh": mesh_hash, "scipy": scipy.__version__, "names": names, "source": source, "wavelength": repr(float(wavelength)),
-                        "spacing": repr(float(spacing)), "grazing": repr(float(grazing_rad)),
-                        "code": cache.code_digest(here / "points.py", here / "meshops.py", here / "scatterers.py")})
+    parts = hashlib.sha256(np.ascontiguousarray(part_of, "<i8").tobytes()).hexdigest()
+    key = cache.key_of({"mesh": mesh_sha256(vert, fac), "parts": parts, "names": names, "source": source,
+                        "wavelength": repr(float(wavelength)), "spacing": repr(float(spacing)),
+                        "grazing": repr(float(grazing_rad)), "scipy": scipy.__version__,
+                        "code": _code("scatterers.py")})
     hit = _cached_points(cache.load("hull_points", key), source)
     if hit is not None:
         return hit
