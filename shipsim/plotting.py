@@ -253,12 +253,12 @@ def _case_arrays(ds, ks):
     return {k: (_spec_db(ds, k), _analytic(ds, k)) for k in ks}
 
 
-def _spec_panel(ax, ds, k, title, dyn_db=40.0, legend=True, xlabel=True, ref_db=None, lim=None, arrays=None):
+def _spec_panel(ax, ds, k, arrays, title, dyn_db=40.0, legend=True, xlabel=True, ref_db=None, lim=None):
     """Spectrogram of case ``k`` in dB relative to ``ref_db`` (default: its own peak), the analytic micro-Doppler
     of the three scatterers of largest spread overlaid (white; named in a legend when ``legend``); the Doppler
     axis +-``lim`` [Hz] (default: zoomed to this case's signal, :func:`signal_extent`); the time axis labelled
-    when ``xlabel``; ``arrays``: the case's :func:`_case_arrays` entry when read already. Returns the image."""
-    (p, tf), (t, dop) = arrays if arrays is not None else _case_arrays(ds, [k])[k]
+    when ``xlabel``; ``arrays``: the case's :func:`_case_arrays` entry. Returns the image."""
+    (p, tf), (t, dop) = arrays
     ref = float(p.max()) if ref_db is None else float(ref_db)
     f = ds["doppler"].values
     im = _image(ax, tf, f, p - ref, -dyn_db)
@@ -282,11 +282,10 @@ def _spec_panel(ax, ds, k, title, dyn_db=40.0, legend=True, xlabel=True, ref_db=
     return im
 
 
-def _common_scale(ds, ks, dyn_db, arrays=None):
+def _common_scale(ds, ks, dyn_db, arrays):
     """(reference [dB], Doppler half-width [Hz]) shared by the panels of cases ``ks``: the largest spectrogram
     cell of them all, and the widest of their signal extents (:func:`signal_extent`); ``arrays``: their
-    :func:`_case_arrays` when read already."""
-    arrays = arrays if arrays is not None else _case_arrays(ds, ks)
+    :func:`_case_arrays`."""
     f = ds["doppler"].values
     ref, lim = -np.inf, 0.0
     for k in ks:
@@ -340,9 +339,10 @@ def _spectrogram_figure(ds, dyn_db=40.0):
     for k, a in enumerate(axes[1:]):
         lab = chr(ord("b") + k)
         # the white lines are named once, in the first spectrogram's legend
-        im = _spec_panel(a, ds, k, f"({lab}) micro-Doppler, case '{names[k]}' (DOFs {dofs[k].replace(',', ', ')});"
-                                   f" analytic extent {ext[k]:.1f} Hz{wtxt if k == 0 else ''}", dyn_db=dyn_db,
-                         legend=k == 0, xlabel=k == n - 1, ref_db=ref, lim=lim, arrays=arrays[k])
+        title = (f"({lab}) micro-Doppler, case '{names[k]}' (DOFs {dofs[k].replace(',', ', ')}); analytic extent "
+                 f"{ext[k]:.1f} Hz{wtxt if k == 0 else ''}")
+        im = _spec_panel(a, ds, k, arrays[k], title, dyn_db=dyn_db, legend=k == 0, xlabel=k == n - 1, ref_db=ref,
+                         lim=lim)
     _colorbar(fig, im, None, "dB re max of all cases", -dyn_db, cax=fig.add_subplot(gs[1:, 1]))
     fit_left(fig, axes, 0.75)
     return fig
@@ -510,13 +510,13 @@ def _clutter_figure(rows, dyn_db=40.0):
     fig = new_figure((11.0, 2.9 * n + 0.3))
     gs = fig.add_gridspec(n, 3, width_ratios=[1, 1, 0.03])
     for i, (label, off, on) in enumerate(rows):
-        arr = {"off": _case_arrays(off, [0]), "on": _case_arrays(on, [0])}
-        (r0, l0), (r1, l1) = _common_scale(off, [0], dyn_db, arr["off"]), _common_scale(on, [0], dyn_db, arr["on"])
-        ref, lim = max(r0, r1), max(l0, l1)
-        for j, (ds, what) in enumerate(((off, "clutter off"), (on, "clutter on"))):
+        panels = [(ds, what, _case_arrays(ds, [0])) for ds, what in ((off, "clutter off"), (on, "clutter on"))]
+        scales = [_common_scale(ds, [0], dyn_db, arr) for ds, _, arr in panels]
+        ref, lim = max(s[0] for s in scales), max(s[1] for s in scales)
+        for j, (ds, what, arr) in enumerate(panels):
             ax = fig.add_subplot(gs[i, j])
             # two-line titles: a row's label is long, and the two columns' titles must not run into each other
-            im = _spec_panel(ax, ds, 0, f"({chr(ord('a') + 2 * i + j)}) {what}\n{label}", dyn_db=dyn_db,
-                             ref_db=ref, lim=lim, legend=i == 0 and j == 0, arrays=arr[what.split()[1]][0])
+            im = _spec_panel(ax, ds, 0, arr[0], f"({chr(ord('a') + 2 * i + j)}) {what}\n{label}", dyn_db=dyn_db,
+                             ref_db=ref, lim=lim, legend=i == 0 and j == 0)
         _colorbar(fig, im, None, "dB re max of the row", -dyn_db, cax=fig.add_subplot(gs[i, 2]))
     return fig
