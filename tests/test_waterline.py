@@ -296,6 +296,55 @@ def test_wave_elevation_is_bit_identical_whatever_the_thread_count(tmp_path):
     assert out[0] == out[1] and len(out[0]) == 64
 
 
+def test_vectorized_cosine_against_libm():
+    """The elevation's own cosine (a reduced Taylor polynomial that LLVM vectorizes) against numpy's libm cosine, an
+    independent implementation: within 2.2e-16 over small phases, the multiples of pi/2 and their neighbours (where
+    the quadrant changes), and phases up to PHASE_MAX; exact at 0; NaN kept."""
+    from shipsim.clutter import _elevation as E
+
+    r = np.random.default_rng(11)
+    q = np.arange(-40000, 40001, 7.0)
+    x = np.concatenate([r.uniform(-4, 4, 200000), r.uniform(-1e4, 1e4, 200000), r.uniform(-1, 1, 20000) * E.PHASE_MAX,
+                        q * (math.pi / 2), np.nextafter(q * (math.pi / 2), np.inf), (q + 0.5) * (math.pi / 2),
+                        [E.PHASE_MAX, -E.PHASE_MAX, 1e-300, 0.0]])
+    got = E.cos_array(x, np.empty_like(x))
+    assert np.max(np.abs(got - np.cos(x))) <= 2.2e-16
+    assert E.cos_array(np.array([0.0]), np.empty(1))[0] == 1.0
+    assert np.isnan(E.cos_array(np.array([np.nan]), np.empty(1))[0])
+    assert E._P1 + E._P2 == math.pi / 2 and E._P1 * 2**29 == int(E._P1 * 2**29)  # the two parts of pi/2
+
+
+def _elevation_twin(wf, t, x, y):
+    """The naive numpy sum of the elevation, component by component with numpy's cosine (the kernel's twin)."""
+    out = np.zeros(x.shape)
+    kx, ky = wf.k * wf.kx, wf.k * wf.ky
+    for n in range(wf.omega.size):
+        ph = wf.omega[n] * t[:, None] - kx[n] * (x - wf.p0[0]) - ky[n] * (y - wf.p0[1]) + np.angle(wf.c[n])
+        out += np.abs(wf.c[n]) * np.cos(ph)
+    return out
+
+
+@pytest.mark.parametrize("far", [False, True])
+def test_elevation_kernel_against_its_numpy_twin(far):
+    """WaveField.elevation against the naive numpy sum: the vectorized kernel, and libm's for phases beyond
+    PHASE_MAX (a point 3e5 km away), to rounding of the sum (1e-14 of sum |c_n|); rows of odd length (the
+    vector loop's scalar tail)."""
+    from shipsim.clutter import _elevation as E
+    from shipsim.clutter.spectrum import WaveField
+
+    r = np.random.default_rng(5)
+    om = r.uniform(0.3, 17.0, 200)
+    wf = WaveField(om, r.uniform(-1, 1, 200), (r.normal(size=200) + 1j * r.normal(size=200)) * 0.05, 0.7,
+                   (5000.0, 10.0, 0.0))
+    t = 3.0 + np.arange(61) / 500.0
+    off = 3e8 if far else 0.0
+    x = 5000 + off + r.normal(size=(61, 37)) * 20
+    y = r.normal(size=(61, 37)) * 5
+    assert (np.max(wf.k) * np.max(np.abs(x - 5000)) > E.PHASE_MAX) == far  # the branch it tests
+    got = wf.elevation(t, x, y)
+    np.testing.assert_allclose(got, _elevation_twin(wf, t, x, y), rtol=0, atol=1e-14 * np.abs(wf.c).sum())
+
+
 # -- the elevation only where it is needed (WaveField.elevation_near) --------------------------------------------
 def _near_case(sea_state):
     from shipsim import config
@@ -310,6 +359,35 @@ def _near_case(sea_state):
     pos, vel, *_ = scatterer_states(plan.track, series, plan.scatterers.positions, slice(0, 1000), angular=True)
     waves = WaveField(model.omega, model.chi, model.wave_coef, plan.track.course, plan.track.p0)
     return waves, plan.t[:1000], pos, vel
+
+
+def test_block_motion_kernels_against_their_numpy_twins():
+    """The velocity spread and the acceleration bounds of elevation_near (compiled loops) against their numpy twins:
+    the same values to rounding of the mean (1e-12), on a ship's block and on hand-made velocities whose bounds are
+    known (a point turning on a circle: acceleration r w^2, jerk r w^3)."""
+    from shipsim.clutter import _elevation as E
+    from shipsim.clutter import spectrum as S
+
+    _, t, pos, vel = _near_case(4)
+    vel = np.ascontiguousarray(vel)
+    got, want = E.velocity_spread(vel), S.velocity_spread_numpy(vel)
+    for g, w in zip(got, want):
+        np.testing.assert_allclose(g, w, rtol=1e-12, atol=1e-15)
+    sel = np.array([0, 3, vel.shape[1] - 1])
+    dt = float(t[1] - t[0])
+    np.testing.assert_allclose(E.acceleration_bounds(vel, sel, dt), S.acceleration_bounds_numpy(vel, sel, dt),
+                               rtol=1e-12)
+    rad, om = 2.0, 1.5
+    dt = 3 * 2 * math.pi / om / 4000  # three whole turns: the mean velocity is zero
+    tt = np.arange(4000) * dt
+    circ = np.zeros((tt.size, 2, 3))
+    circ[:, 1, 0], circ[:, 1, 1], circ[:, 1, 2] = -rad * om * np.sin(om * tt), rad * om * np.cos(om * tt), 0.7
+    vbx, vby, dv, vz = E.velocity_spread(circ)
+    assert abs(vbx) < 1e-12 and abs(vby) < 1e-12 and vz.tolist() == [0.0, 0.7]
+    assert dv[0] == pytest.approx(math.hypot(vbx, vby)) and dv[1] == pytest.approx(rad * om, rel=1e-3)
+    acc, jerk = E.acceleration_bounds(circ, np.array([1]), dt)
+    assert acc == pytest.approx(rad * om**2, rel=1e-3) and jerk == pytest.approx(rad * om**3, rel=1e-3)
+    assert E.acceleration_bounds(circ, np.array([0]), dt) == (0.0, 0.0)
 
 
 @pytest.mark.parametrize("sea_state", [4, 6])

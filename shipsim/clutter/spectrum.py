@@ -82,6 +82,26 @@ def sixth_derivative_bound(rate, curvature, motion_frequency=0.0):
             + 15 * x2**3 + 6 * x1 * x5 + 15 * x2 * x4 + 10 * x3**2 + x6)
 
 
+
+def velocity_spread_numpy(vel):
+    """(numpy twin of :func:`shipsim.clutter._elevation.velocity_spread`, which tests it) (vbx, vby, dv [M],
+    vz [M]) [m/s] of velocities ``vel`` [P, M, 3] [m/s]."""
+    vel = np.asarray(vel, float)
+    vbar = vel[..., :2].reshape(-1, 2).mean(axis=0)
+    dv = np.max(np.hypot(vel[..., 0] - vbar[0], vel[..., 1] - vbar[1]), axis=0)
+    return float(vbar[0]), float(vbar[1]), dv, np.max(np.abs(vel[..., 2]), axis=0)
+
+
+def acceleration_bounds_numpy(vel, sel, dt):
+    """(numpy twin of :func:`shipsim.clutter._elevation.acceleration_bounds`, which tests it) (acc [m/s^2],
+    jerk [m/s^3])."""
+    vel = np.asarray(vel, float)
+    a_h = (vel[1:, sel, :2] - vel[:-1, sel, :2]) / dt
+    acc = float(np.max(np.hypot(a_h[..., 0], a_h[..., 1]))) if a_h.size else 0.0
+    j_h = (a_h[1:] - a_h[:-1]) / dt
+    jerk = float(np.max(np.hypot(j_h[..., 0], j_h[..., 1]))) if j_h.size else 0.0
+    return acc, jerk
+
 class WaveField:
     """The run's long waves at earth points: components of a MotionModel (``omega`` [rad/s], ``chi`` [rad],
     ``wave_coef`` complex amplitudes [m] with their phase at the ship's reference point ``p0`` [m] at t = 0),
@@ -115,10 +135,18 @@ class WaveField:
         out = np.empty(x.shape)
         amp = np.abs(self.c)
         keep = amp > 0
-        from ._elevation import elevation_kernel
+        from . import _elevation
 
-        elevation_kernel(t, x - self.p0[0], y - self.p0[1], self.omega[keep], (self.k * self.kx)[keep],
-                         (self.k * self.ky)[keep], amp[keep], np.angle(self.c[keep]), out)
+        xr, yr = x - self.p0[0], y - self.p0[1]
+        omega, kx, ky = self.omega[keep], (self.k * self.kx)[keep], (self.k * self.ky)[keep]
+        phase = np.angle(self.c[keep])
+        kernel = _elevation.elevation_kernel  # its vectorized cosine holds to |phase| <= PHASE_MAX
+        if x.size and omega.size:
+            reach = (np.max(np.abs(omega)) * np.max(np.abs(t)) + np.max(np.abs(kx)) * np.max(np.abs(xr))
+                     + np.max(np.abs(ky)) * np.max(np.abs(yr)) + math.pi)
+            if not reach <= _elevation.PHASE_MAX:  # NaN too
+                kernel = _elevation.elevation_kernel_libm
+        kernel(t, xr, yr, omega, kx, ky, amp[keep], phase, out)
         return out
 
     def elevation_near(self, t, positions, velocities, sigma, margin=9.0, stride=32, interp=None):
@@ -156,15 +184,18 @@ class WaveField:
         out = np.full((npul, m), -np.inf)
         if npul == 0 or m == 0:
             return out
+        from . import _elevation
+
+        vel = np.ascontiguousarray(vel)
         amp = np.abs(self.c)
-        kvec = np.stack([self.k * self.kx, self.k * self.ky], axis=1)  # [N, 2] wave numbers [rad/m]
-        vbar = vel[..., :2].reshape(-1, 2).mean(axis=0)  # the block's mean horizontal velocity [m/s]
-        enc = np.abs(self.omega - kvec @ vbar)  # [N] |encounter frequency| at v_bar [rad/s]
-        dv = np.max(np.hypot(vel[..., 0] - vbar[0], vel[..., 1] - vbar[1]), axis=0)  # [M] [m/s]
+        # the block's mean horizontal velocity (the ship's way), each point's largest horizontal speed about it
+        # and its largest |v_z| [m/s]
+        vbx, vby, dv, vz = _elevation.velocity_spread(vel)
+        enc = np.abs(self.omega - (self.k * self.kx * vbx + self.k * self.ky * vby))  # [N] |encounter freq.| [rad/s]
         idx = np.unique(np.concatenate([np.arange(0, npul, stride), [npul - 1]]))
         coarse = self.elevation(t[idx], pos[idx, :, 0], pos[idx, :, 1])
         gap = float(np.max(np.diff(t[idx]))) / 2 if idx.size > 1 else 0.0  # farthest pulse from a sample [s]
-        rate = np.max(np.abs(vel[..., 2]), axis=0) + float(np.sum(amp * enc)) + float(np.sum(amp * self.k)) * dv
+        rate = vz + float(np.sum(amp * enc)) + float(np.sum(amp * self.k)) * dv
         near = np.min(pos[idx, :, 2] - coarse, axis=0) - rate * gap <= margin * sigma
         if not near.any():
             return out
@@ -176,10 +207,7 @@ class WaveField:
             interp = 1
         elif interp is None:
             # the points' largest horizontal acceleration [m/s^2] and jerk [m/s^3], from the velocities' differences
-            a_h = (vel[1:, sel, :2] - vel[:-1, sel, :2]) / dt
-            acc = float(np.max(np.hypot(a_h[..., 0], a_h[..., 1]))) if npul > 1 else 0.0
-            j_h = (a_h[1:] - a_h[:-1]) / dt
-            jerk = float(np.max(np.hypot(j_h[..., 0], j_h[..., 1]))) if npul > 2 else 0.0
+            acc, jerk = _elevation.acceleration_bounds(vel, sel, dt)
             w_m = jerk / acc if acc > 0 else 0.0  # how fast the acceleration turns [rad/s]
             b6 = float(np.sum(amp * sixth_derivative_bound(enc + self.k * float(np.max(dv[sel])), self.k * acc, w_m)))
             h = (INTERP_TOL * sigma / (LAGRANGE_C * b6)) ** (1 / 6) if b6 > 0 else math.inf
