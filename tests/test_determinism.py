@@ -56,7 +56,14 @@ def test_synthesis_is_the_fixed_order_sum_of_its_phasors():
 
     chunk = synthesis._CHUNK_BYTES // (16 * we.size)  # the synthesis' chunks of samples (699 here)
     assert chunk < nt
-    table = np.exp(1j * np.outer(we, np.arange(chunk) * dt))
+    # the table from the kernels' own sine and cosine (within 2.2e-16 of numpy's: tests/test_waterline.py); this
+    # test is of the sum's order
+    from shipsim import _trig
+
+    tr_, ti_ = _trig.phasor_table(np.ascontiguousarray(we), dt, chunk, np.empty((we.size, chunk)),
+                                  np.empty((we.size, chunk)))
+    table = tr_ + 1j * ti_
+    assert np.max(np.abs(table - np.exp(1j * np.outer(we, np.arange(chunk) * dt)))) < 4e-16
     acc = np.zeros((mat.shape[0], nt))
     for s0 in range(0, nt, chunk):
         e0 = min(nt, s0 + chunk)

@@ -296,22 +296,33 @@ def test_wave_elevation_is_bit_identical_whatever_the_thread_count(tmp_path):
     assert out[0] == out[1] and len(out[0]) == 64
 
 
-def test_vectorized_cosine_against_libm():
-    """The elevation's own cosine (a reduced Taylor polynomial that LLVM vectorizes) against numpy's libm cosine, an
-    independent implementation: within 2.2e-16 over small phases, the multiples of pi/2 and their neighbours (where
-    the quadrant changes), and phases up to PHASE_MAX; exact at 0; NaN kept."""
-    from shipsim.clutter import _elevation as E
+def test_vectorized_sine_and_cosine_against_libm():
+    """The kernels' own cosine and sine (a reduced Taylor polynomial that LLVM vectorizes, shipsim/_trig.py) against
+    numpy's libm, an independent implementation: within 2.2e-16 over small phases, the multiples of pi/2 and their
+    neighbours (where the quadrant changes), and phases up to PHASE_MAX; exact at 0; NaN kept."""
+    from shipsim import _trig as T
 
     r = np.random.default_rng(11)
     q = np.arange(-40000, 40001, 7.0)
-    x = np.concatenate([r.uniform(-4, 4, 200000), r.uniform(-1e4, 1e4, 200000), r.uniform(-1, 1, 20000) * E.PHASE_MAX,
-                        q * (math.pi / 2), np.nextafter(q * (math.pi / 2), np.inf), (q + 0.5) * (math.pi / 2),
-                        [E.PHASE_MAX, -E.PHASE_MAX, 1e-300, 0.0]])
-    got = E.cos_array(x, np.empty_like(x))
-    assert np.max(np.abs(got - np.cos(x))) <= 2.2e-16
-    assert E.cos_array(np.array([0.0]), np.empty(1))[0] == 1.0
-    assert np.isnan(E.cos_array(np.array([np.nan]), np.empty(1))[0])
-    assert E._P1 + E._P2 == math.pi / 2 and E._P1 * 2**29 == int(E._P1 * 2**29)  # the two parts of pi/2
+    x = np.concatenate([r.uniform(-4, 4, 200000), r.uniform(-1e4, 1e4, 200000),
+                        r.uniform(-1, 1, 20000) * T.PHASE_MAX, q * (math.pi / 2),
+                        np.nextafter(q * (math.pi / 2), np.inf), (q + 0.5) * (math.pi / 2),
+                        [T.PHASE_MAX, -T.PHASE_MAX, 1e-300, 0.0]])
+    c, s = T.sincos_array(x, np.empty_like(x), np.empty_like(x))
+    assert np.max(np.abs(c - np.cos(x))) <= 2.2e-16 and np.max(np.abs(s - np.sin(x))) <= 2.2e-16
+    c0, s0 = T.sincos_array(np.array([0.0, np.nan]), np.empty(2), np.empty(2))
+    assert c0[0] == 1.0 and s0[0] == 0.0 and np.isnan(c0[1]) and np.isnan(s0[1])
+    assert T._P1 + T._P2 == math.pi / 2 and T._P1 * 2**29 == int(T._P1 * 2**29)  # the two parts of pi/2
+
+
+def test_phasor_table_against_numpy():
+    """The motion synthesis's phasor table (vectorized sine and cosine) against numpy's exp(j omega k dt)."""
+    from shipsim import _trig as T
+
+    w = np.random.default_rng(2).uniform(0.2, 17.0, 50)
+    tr, ti = T.phasor_table(w, 0.002, 3001, np.empty((50, 3001)), np.empty((50, 3001)))
+    ref = np.exp(1j * np.outer(w, np.arange(3001) * 0.002))
+    assert np.max(np.abs(tr - ref.real)) <= 2.2e-16 and np.max(np.abs(ti - ref.imag)) <= 2.2e-16
 
 
 def _elevation_twin(wf, t, x, y):
@@ -329,7 +340,7 @@ def test_elevation_kernel_against_its_numpy_twin(far):
     """WaveField.elevation against the naive numpy sum: the vectorized kernel, and libm's for phases beyond
     PHASE_MAX (a point 3e5 km away), to rounding of the sum (1e-14 of sum |c_n|); rows of odd length (the
     vector loop's scalar tail)."""
-    from shipsim.clutter import _elevation as E
+    from shipsim import _trig as E
     from shipsim.clutter.spectrum import WaveField
 
     r = np.random.default_rng(5)

@@ -135,17 +135,17 @@ class WaveField:
         out = np.empty(x.shape)
         amp = np.abs(self.c)
         keep = amp > 0
-        from . import _elevation
+        from .. import _trig
 
         xr, yr = x - self.p0[0], y - self.p0[1]
         omega, kx, ky = self.omega[keep], (self.k * self.kx)[keep], (self.k * self.ky)[keep]
         phase = np.angle(self.c[keep])
-        kernel = _elevation.elevation_kernel  # its vectorized cosine holds to |phase| <= PHASE_MAX
+        kernel = _trig.elevation_kernel  # its vectorized cosine holds to |phase| <= PHASE_MAX
         if x.size and omega.size:
             reach = (np.max(np.abs(omega)) * np.max(np.abs(t)) + np.max(np.abs(kx)) * np.max(np.abs(xr))
                      + np.max(np.abs(ky)) * np.max(np.abs(yr)) + math.pi)
-            if not reach <= _elevation.PHASE_MAX:  # NaN too
-                kernel = _elevation.elevation_kernel_libm
+            if not reach <= _trig.PHASE_MAX:  # NaN too
+                kernel = _trig.elevation_kernel_libm
         kernel(t, xr, yr, omega, kx, ky, amp[keep], phase, out)
         return out
 

@@ -153,12 +153,17 @@ class MotionModel:
             dt = (t[-1] - t[0]) / (nt - 1)
             # a grid t0 + k dt up to rounding (np.arange): phases from t0 + k dt differ by < 1e-9 rad
             uniform = dt > 0 and float(np.max(np.abs(t - (t[0] + np.arange(nt) * dt)))) <= 1e-9 * dt
-        if uniform:
-            table = np.exp(1j * np.outer(we, np.arange(chunk) * dt))  # [N, chunk]
         from ._kernels import phasor_real_sum  # numba, on first use
 
-        if uniform:
-            tab_r, tab_i = np.ascontiguousarray(table.real), np.ascontiguousarray(table.imag)
+        if uniform:  # the phasor table exp(j omega_e k dt) [N, chunk], real and imaginary parts
+            from .._trig import PHASE_MAX, phasor_table
+
+            if float(np.max(np.abs(we))) * (chunk - 1) * dt <= PHASE_MAX:  # the vectorized sine and cosine
+                w = np.ascontiguousarray(we, float)
+                tab_r, tab_i = phasor_table(w, dt, chunk, np.empty((w.size, chunk)), np.empty((w.size, chunk)))
+            else:
+                table = np.exp(1j * np.outer(we, np.arange(chunk) * dt))
+                tab_r, tab_i = np.ascontiguousarray(table.real), np.ascontiguousarray(table.imag)
         buf = np.empty((mat.shape[0], chunk))
         for s in range(0, nt, chunk):
             e = min(nt, s + chunk)
