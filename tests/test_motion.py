@@ -492,3 +492,47 @@ def test_table_fast_reader_equals_row_reader(tmp_path, freq, amp, phase, speed):
             assert np.array_equal(a.values[d], b.values[d]), d
     a, b = load_rao_table(p), load_rao_table(q)
     assert all(np.array_equal(a.values[d], b.values[d]) for d in a.values) and sorted(a.values) == sorted(b.values)
+
+
+@pytest.mark.parametrize("speed", [False, True])
+def test_rao_table_cache_gives_the_parsed_table_and_follows_the_file(tmp_path, monkeypatch, speed):
+    """A table read a second time comes from the verified array cache and equals the parsed one (the row reader's
+    table, an independent parse), DOF order included; a damaged entry is a miss and is rebuilt; a changed file is
+    a new entry, never the old table."""
+    from shipsim import cache
+
+    monkeypatch.setenv("SHIPSIM_CACHE_DIR", str(tmp_path / "cache"))
+    lines = ["dof,heading_deg,omega_rad_s,amplitude_si,phase_rad" + (",speed_m_s" if speed else "")]
+    for u in ([0.0, 2.5] if speed else [0.0]):
+        for d in ("pitch", "heave"):
+            for h in (0, 120, 240):
+                lines += [f"{d},{h},{w},{0.1 * w + h / 1000:.6f},{w - 1:.6f}" + (f",{u}" if speed else "")
+                          for w in (0.4, 0.9, 1.5)]
+    p = tmp_path / "t.csv"
+    p.write_text("\n".join(lines) + "\n")
+    ref = load_rao_table(p, _fast=False)
+    first = load_rao_table(p)  # parsed, then stored
+    (entry,) = (tmp_path / "cache" / "rao_tables").iterdir()
+    calls = []
+    monkeypatch.setattr("shipsim.motion.rao._read_rao_table", lambda *a: calls.append(a) or ref)
+    second = load_rao_table(p)  # from the cache: no parse
+    assert calls == []
+    for t in (first, second):
+        assert list(t.values) == list(ref.values) and np.array_equal(t.omega, ref.omega)
+        assert np.array_equal(t.heading, ref.heading)
+        assert all(np.array_equal(t.values[d], ref.values[d]) for d in ref.values)
+        assert (t.speed is None) == (not speed) and (t.speed is None or np.array_equal(t.speed, ref.speed))
+        assert t.source == str(p)
+    np.testing.assert_array_equal(second(np.array([0.9]), np.array([0.0]), 2.5)["heave"],
+                                  ref(np.array([0.9]), np.array([0.0]), 2.5)["heave"])
+    blob = bytearray(entry.read_bytes())
+    blob[-3] ^= 0xFF  # damaged: a miss, parsed again
+    entry.write_bytes(bytes(blob))
+    load_rao_table(p)
+    assert len(calls) == 1
+    p.write_text(p.read_text().replace("0.4,0.040", "0.4,0.041"))  # the file changed: a new key
+    monkeypatch.undo()
+    monkeypatch.setenv("SHIPSIM_CACHE_DIR", str(tmp_path / "cache"))
+    changed = load_rao_table(p)
+    assert not np.array_equal(changed.values["pitch"], ref.values["pitch"])
+    assert cache.load("rao_tables", "0" * 64) is None

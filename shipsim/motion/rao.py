@@ -27,6 +27,7 @@ Two sources:
 from __future__ import annotations
 
 import csv
+import hashlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -318,10 +319,57 @@ def load_rao_table(path, _fast=True):
 
     A well-formed table is read by a vectorised path (the packaged BEM table has ~25 000 rows); anything it does
     not accept goes through the row-by-row reader, which gives the error message (``_fast=False`` forces it).
+    A table read once is kept in the verified array cache (:mod:`shipsim.cache`, namespace ``rao_tables``) under
+    the SHA-256 of the file's bytes and of this module's code, so a run does not parse the same CSV again (the
+    packaged table took about 0.1 s a run to parse); only a table that parsed is stored.
     """
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"{path}: RAO table not found")
+    if not _fast:
+        return _read_rao_table(path, _fast)
+    from .. import cache
+
+    key = cache.key_of({"table": hashlib.sha256(path.read_bytes()).hexdigest(),
+                        "code": cache.code_digest(Path(__file__))})
+    table = _table_from_arrays(cache.load("rao_tables", key), path)
+    if table is None:
+        table = _read_rao_table(path, _fast)
+        cache.store("rao_tables", key, _table_arrays(table))
+    return table
+
+
+def _table_arrays(table):
+    """A TableRAO as plain arrays for :mod:`shipsim.cache` (the DOFs' order as indices into DOFS)."""
+    out = {"omega": table.omega, "heading": table.heading,
+           "dofs": np.array([DOFS.index(d) for d in table.values], dtype=np.int64)}
+    if table.speed is not None:
+        out["speed"] = table.speed
+    out.update({f"values_{d}": v for d, v in table.values.items()})
+    return out
+
+
+def _table_from_arrays(arrays, path):
+    """The TableRAO of :func:`_table_arrays`' arrays, or None for a miss (no entry, or one whose arrays are not a
+    consistent table)."""
+    if arrays is None:
+        return None
+    try:
+        omega, heading, speed = arrays["omega"], arrays["heading"], arrays.get("speed")
+        dofs = [DOFS[int(i)] for i in arrays["dofs"]]
+        values = {d: arrays[f"values_{d}"] for d in dofs}
+    except (KeyError, IndexError, ValueError, TypeError):
+        return None
+    lead = () if speed is None else (speed.size,)
+    want = lead + (heading.size, omega.size)
+    if (omega.ndim != 1 or heading.ndim != 1 or (speed is not None and speed.ndim != 1) or len(set(dofs)) != len(dofs)
+            or any(v.dtype.kind != "c" or v.shape != want for v in values.values())):
+        return None
+    return TableRAO(omega, heading, values, source=str(path), speed=speed)
+
+
+def _read_rao_table(path, _fast=True):
+    """:func:`load_rao_table` without the cache: parse the file (``path`` a Path to a file)."""
     try:
         with path.open(newline="", encoding="utf-8-sig") as fh:  # a spreadsheet's byte-order mark is accepted
             lines = [row for row in fh if row.strip() and not row.lstrip().startswith("#")]
