@@ -402,17 +402,23 @@ def test_block_motion_kernels_against_their_numpy_twins():
 
 
 @pytest.mark.parametrize("sea_state", [4, 6])
-def test_elevation_near_is_the_exact_elevation_where_it_matters(sea_state):
+def test_elevation_near_is_the_exact_elevation_where_it_matters(sea_state, monkeypatch):
     """Points skipped (-inf) have a waterline factor of exactly 1 on every pulse with the exact elevation; the
     others get the exact elevation within INTERP_TOL sigma_w (a local Lagrange interpolant between exact knots), exactly with
-    interp=1; the spline's knots are spaced more than one pulse apart (work is removed)."""
+    interp=1; the knots are spaced more than one pulse apart (work is removed)."""
     from shipsim.clutter.spectrum import INTERP_TOL
     from shipsim.backends.base import waterline_factor
+
+    from shipsim.clutter import spectrum as S
 
     waves, t, pos, vel = _near_case(sea_state)
     sigma = 0.25 * waves.rms_elevation
     exact = waves.elevation(t, pos[..., 0], pos[..., 1])
+    groups = []
+    split = S.component_groups
+    monkeypatch.setattr(S, "component_groups", lambda *a, **k: groups.append(split(*a, **k)) or groups[-1])
     near = waves.elevation_near(t, pos, vel, sigma)
+    assert len(groups[0]) == 2  # the slow and the fast components apart: the branch is tested
     skipped = np.isneginf(near[0])
     assert np.all(np.isneginf(near[:, skipped])) and np.all(np.isfinite(near[:, ~skipped]))
     assert np.all(waterline_factor(pos[:, skipped, 2] - exact[:, skipped], sigma) == 1.0)
@@ -423,6 +429,52 @@ def test_elevation_near_is_the_exact_elevation_where_it_matters(sea_state):
     every = waves.elevation_near(t, pos, vel, sigma, interp=1)
     np.testing.assert_array_equal(every[:, ~skipped], exact[:, ~skipped])
     assert 0 < skipped.sum() < skipped.size  # both kinds occur: the test tests both branches
+
+
+def test_knot_stencils_bound_and_exactness():
+    """The interpolant's stencils (knot_stencils): knots at the block's first and last pulse, the weights of each
+    pulse sum to 1 and reproduce any polynomial of degree 5 exactly (Lagrange through 6 nodes: an analytic
+    identity), a knot keeps its value (weight 1), and the node-polynomial bound holds at every pulse, the
+    one-sided ends included (they got extra knots)."""
+    from shipsim.clutter.spectrum import knot_stencils
+
+    npul, h, tol = 1000, 30, 1e-6
+    scale = 0.9 * tol / ((2.5 * 1.5 * 0.5) ** 2 * h**6)  # the interior's centred stencils just within tol
+    knots, start, w = knot_stencils(npul, h, scale, tol)
+    assert knots[0] == 0 and knots[-1] == npul - 1 and np.all(np.diff(knots) > 0)
+    p = np.arange(npul, dtype=float)
+    nodes = knots[start[:, None] + np.arange(6)].astype(float)
+    assert np.all(np.abs(np.prod(p[:, None] - nodes, axis=1)) * scale <= tol)
+    assert np.diff(knots)[:2].max() < h and np.diff(knots)[5:-5].min() == h  # refined at the ends only
+    np.testing.assert_allclose(w.sum(axis=1), 1.0, rtol=0, atol=1e-12)
+    u = p / npul
+    f = lambda x: 0.3 - 2 * x + 5 * x**2 - x**3 + 4 * x**4 - 3 * x**5  # noqa: E731
+    fk = f(knots / npul)
+    interp = np.sum(w * fk[start[:, None] + np.arange(6)], axis=1)
+    np.testing.assert_allclose(interp, f(u), rtol=0, atol=1e-11)
+    assert np.array_equal(interp[knots], fk)  # exact at the knots
+    assert knot_stencils(5, 1, scale, tol) is None and knot_stencils(100, 1, scale, tol) is None
+
+
+def test_component_groups_partition_the_components_and_the_tolerance():
+    """The components' split for interpolation: every component once, ascending indices, the tolerances summing
+    to the total; the slow group (small sixth-derivative bounds) on wider knots; and fewer knot evaluations than
+    one group at the common spacing (the point of the split). A flat set of bounds stays one group."""
+    from shipsim.clutter.spectrum import component_groups, knot_spacing
+
+    w = np.linspace(0.5, 17.0, 200)
+    b6 = np.where(w < 2, 0.05, 0.001) * (4 * w) ** 6  # long waves, and a tail of small amplitudes at large rates
+    g = component_groups(b6, 1e-4, 0.002)
+    assert len(g) == 2
+    idx = np.concatenate([c for c, _, _ in g])
+    assert sorted(idx.tolist()) == list(range(200)) and all(np.all(np.diff(c) > 0) for c, _, _ in g)
+    assert sum(t for _, _, t in g) == pytest.approx(1e-4)
+    (slow, hs, ts), (fast, hf, tf) = g
+    assert hs > hf and b6[slow].max() <= b6[fast].min()
+    assert hs == knot_spacing(b6[slow].sum(), ts, 0.002) and hf == knot_spacing(b6[fast].sum(), tf, 0.002)
+    h1 = int(knot_spacing(b6.sum(), 1e-4, 0.002))
+    assert slow.size / hs + fast.size / hf < 200 / h1
+    assert len(component_groups(np.ones(10), 1e-4, 0.002)) == 1
 
 
 @pytest.mark.parametrize("amplitude,omega_m", [(5.0, 0.6), (2.0, 2.0), (0.5, 6.0), (0.3, 8.0)])

@@ -47,25 +47,86 @@ def bragg_weights(delta):
 #: -68 dB)
 INTERP_MAX = 32
 INTERP_TOL = 1.0e-3
-#: the interpolant: the Lagrange polynomial through the 6 knots around each interval (nodes -2..3, the interval
-#: [0, 1)); its error is at most LAGRANGE_C h^6 max|f^(6)|, LAGRANGE_C = max_{s in [0, 1]} |prod_i (s - i)| / 6!
-#: (at s = 1/2: (5/2 3/2 1/2)^2 / 720)
-LAGRANGE_NODES = np.arange(-2, 4)
+#: the interpolant: the Lagrange polynomial through 6 consecutive knots around each interval (centred where the
+#: block allows: nodes -2..3 about the interval [0, 1) of uniform knots, whose error is at most LAGRANGE_C h^6
+#: max|f^(6)|, LAGRANGE_C = max_{s in [0, 1]} |prod_i (s - i)| / 6! at s = 1/2: (5/2 3/2 1/2)^2 / 720; one-sided at
+#: the block's ends, where the bound is checked on the node polynomial itself: :func:`knot_stencils`)
 LAGRANGE_C = (2.5 * 1.5 * 0.5) ** 2 / 720.0
+#: the tolerance splits tried between the slow and the fast components (:func:`component_groups`)
+GROUP_SPLITS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
 
 
-def lagrange_weights(s):
-    """Weights [len(s), 6] of the interpolant through the knots at offsets :data:`LAGRANGE_NODES` (in knot
-    spacings) at fractions ``s`` in [0, 1): exactly 1 for node 0 and 0 for the others at s = 0 (a knot keeps its
-    exact value)."""
-    s = np.asarray(s, float)[:, None]
-    nodes = LAGRANGE_NODES.astype(float)
-    w = np.ones((s.shape[0], nodes.size))
-    for i, a in enumerate(nodes):
-        for b in nodes:
-            if b != a:
-                w[:, i] *= (s[:, 0] - b) / (a - b)
-    return w
+def knot_spacing(bound6, tol, dt, hmax=INTERP_MAX):
+    """The largest knot spacing [pulses], 1 to ``hmax``, whose interior error bound LAGRANGE_C (h dt)^6 ``bound6``
+    is within ``tol``; ``bound6`` [m/s^6] bounds |d^6 zeta / dt^6|, ``dt`` [s] the pulse spacing. Broadcasts."""
+    b = np.asarray(bound6, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        h = np.floor((tol / (LAGRANGE_C * b)) ** (1 / 6) / dt)
+    return np.where(b > 0, np.clip(np.nan_to_num(h, nan=1.0, posinf=hmax), 1, hmax), hmax).astype(int)
+
+
+def component_groups(bound6, tol, dt, hmax=INTERP_MAX):
+    """The components split for interpolation: a list of (indices [K] ascending, knot spacing [pulses], tolerance
+    [m]) whose tolerances sum to ``tol``. ``bound6`` [N] [m/s^6]: each component's bound of its sixth time
+    derivative (|c_n| :func:`sixth_derivative_bound`). One group, or the slow components (smallest bounds) on
+    widely spaced knots and the fast ones on close knots, whichever evaluates fewest cosines (knots x
+    components; the split and the share of ``tol`` searched over :data:`GROUP_SPLITS`). In a seaway the short
+    waves, a small part of the elevation, set the spacing for all: apart, the long waves need about 5x fewer
+    knots."""
+    b = np.asarray(bound6, float)
+    n = b.size
+    total = float(np.sum(b))
+    h1 = int(knot_spacing(total, tol, dt, hmax))
+    best = (n / h1, [(np.arange(n), h1, tol)])
+    if n < 2:
+        return best[1]
+    order = np.argsort(b, kind="stable")
+    cum = np.cumsum(b[order])[:-1]  # the slow group's sum for cuts 1 .. n - 1
+    cut = np.arange(1, n)
+    for f in GROUP_SPLITS:
+        hs = knot_spacing(cum, f * tol, dt, hmax)
+        hf = knot_spacing(np.maximum(total - cum, 0.0), (1 - f) * tol, dt, hmax)
+        cost = cut / hs + (n - cut) / hf
+        i = int(np.argmin(cost))
+        if cost[i] < best[0]:
+            c = int(cut[i])
+            best = (float(cost[i]), [(np.sort(order[:c]), int(hs[i]), f * tol), (np.sort(order[c:]), int(hf[i]),
+                                                                                  (1 - f) * tol)])
+    return best[1]
+
+
+def knot_stencils(npul, h, scale, tol):
+    """The interpolant over pulses 0 .. ``npul`` - 1: (knots [K] pulse indices, start [P] the first of each pulse's
+    6 knots, weights [P, 6]), or None when it would not remove work (fewer than 6 knots, or a knot at every
+    pulse). Knots every ``h`` pulses and at the last pulse; each pulse's 6 consecutive knots centred on its
+    interval, one-sided near the ends; the Lagrange weights of the actual nodes. The error at pulse p is at most
+    ``scale`` |prod_i (p - x_i)| (``scale`` = max|f^(6)| dt^6 / 6! [m per pulse^6]); wherever that exceeds
+    ``tol`` [m] (the one-sided ends, a short last interval) a knot is added mid-interval and the stencils
+    rebuilt, so the bound holds at every pulse. A knot keeps its exact value (weight 1 on itself, 0 elsewhere)."""
+    knots = np.arange(0, npul, max(1, int(h)))
+    if knots[-1] != npul - 1:
+        knots = np.append(knots, npul - 1)
+    p = np.arange(npul, dtype=float)
+    while True:
+        nk = knots.size
+        if nk < 6 or nk >= npul:
+            return None
+        j = np.clip(np.searchsorted(knots, p, side="right") - 1, 0, nk - 2)  # each pulse's interval
+        start = np.clip(j - 2, 0, nk - 6)
+        nodes = knots[start[:, None] + np.arange(6)].astype(float)  # [P, 6]
+        d = p[:, None] - nodes
+        bad = np.abs(np.prod(d, axis=1)) * scale > tol
+        if not bad.any():
+            break
+        iv = np.unique(j[bad])
+        mid = (knots[iv] + knots[iv + 1]) // 2
+        knots = np.union1d(knots, mid[mid > knots[iv]])  # an interval of one pulse has no error: never bad
+    w = np.ones((npul, 6))
+    for i in range(6):
+        for k in range(6):
+            if k != i:
+                w[:, i] *= d[:, k] / (nodes[:, i] - nodes[:, k])
+    return knots, start, w
 
 
 def sixth_derivative_bound(rate, curvature, motion_frequency=0.0):
@@ -132,9 +193,20 @@ class WaveField:
         y = np.ascontiguousarray(y, float)
         if x.shape != y.shape or x.ndim != 2 or x.shape[0] != t.size:
             raise ValueError(f"elevation: x and y must be [P, M] with P = len(t); got {x.shape}, {y.shape}, {t.shape}")
+        return self._sum(t, x, y, None)
+
+    def _sum(self, t, x, y, comps):
+        """:meth:`elevation` over the components ``comps`` (indices ascending; None: all) only."""
+        t = np.ascontiguousarray(t, float)
+        x = np.ascontiguousarray(x, float)
+        y = np.ascontiguousarray(y, float)
         out = np.empty(x.shape)
         amp = np.abs(self.c)
         keep = amp > 0
+        if comps is not None:
+            sub = np.zeros(amp.size, bool)
+            sub[comps] = True
+            keep &= sub
         from .. import _trig
 
         xr, yr = x - self.p0[0], y - self.p0[1]
@@ -168,15 +240,18 @@ class WaveField:
         its :func:`shipsim.backends.base.waterline_factor` is exactly 1 (Phi(9) rounds to 1 in float64), and its
         elevation is not computed (``-inf``, whose factor is the same exact 1).
 
-        **The others** are evaluated exactly at knots every ``interp`` pulses and interpolated between by the
-        local Lagrange polynomial through the 6 knots around each interval (:data:`LAGRANGE_NODES`); the pulses
-        near the block's ends, where the 6 knots would reach past its first or last pulse, are evaluated exactly
-        (every knot lies on the points' real paths), and so is every pulse with ``interp`` = 1 or unevenly
-        spaced times. ``interp`` None: the largest knot spacing h (at most :data:`INTERP_MAX` pulses) whose error
-        bound :data:`LAGRANGE_C` h^6 sum_n |c_n| :func:`sixth_derivative_bound` (Omega_n, k_n |a|, w) is within
-        :data:`INTERP_TOL` ``sigma`` (tested against the exact sum, an accelerating point included). In a seaway
-        most of a ship stands metres above the water and the surface varies slowly at the ship: this removes most
-        of the work (one cosine per point, pulse and component)."""
+        **The others** are evaluated exactly at knots and interpolated between by the Lagrange polynomial through
+        6 consecutive knots around each pulse (:func:`knot_stencils`: centred in the block, one-sided near its
+        ends; every knot is one of the block's pulses, on the points' real paths). Each component's sixth time
+        derivative is bounded by |c_n| :func:`sixth_derivative_bound` (Omega_n, k_n |a|, w); the components are
+        split (:func:`component_groups`) into slow ones on widely spaced knots and fast ones (the short waves, a
+        small part of the elevation) on close knots, each group with its share of the error budget
+        :data:`INTERP_TOL` ``sigma``, and each group's bound is checked on its stencils' node polynomial at every
+        pulse (knots added where it would not hold), so the interpolated elevation is within that budget of the
+        exact sum (tested against it, an accelerating point included). ``interp`` = 1 or unevenly spaced times:
+        every pulse exactly; another ``interp``: one group on knots every ``interp`` pulses (refined where the
+        bound needs). In a seaway most of a ship stands metres above the water and the surface varies slowly at
+        the ship: this removes most of the work (one cosine per point, pulse and component)."""
         t = np.ascontiguousarray(t, float)
         pos = np.asarray(positions, float)
         vel = np.asarray(velocities, float)
@@ -203,34 +278,28 @@ class WaveField:
         dt = float(t[1] - t[0]) if npul > 1 else 1.0
         # evenly spaced (to rounding of the times themselves: they may be large)
         even = npul > 1 and dt > 0 and bool(np.all(np.abs(np.diff(t) - dt) <= 1e-6 * dt))
-        if not even:
-            interp = 1
-        elif interp is None:
-            # the points' largest horizontal acceleration [m/s^2] and jerk [m/s^3], from the velocities' differences
-            acc, jerk = _elevation.acceleration_bounds(vel, sel, dt)
-            w_m = jerk / acc if acc > 0 else 0.0  # how fast the acceleration turns [rad/s]
-            b6 = float(np.sum(amp * sixth_derivative_bound(enc + self.k * float(np.max(dv[sel])), self.k * acc, w_m)))
-            h = (INTERP_TOL * sigma / (LAGRANGE_C * b6)) ** (1 / 6) if b6 > 0 else math.inf
-            interp = int(min(INTERP_MAX, max(1, math.floor(h / dt)))) if math.isfinite(h) else INTERP_MAX
-        hk = max(1, int(interp))
-        nk = (npul - 1) // hk + 1  # knots at pulses 0, hk, ..., (nk - 1) hk: all on the block's pulses
-        j = np.arange(npul) // hk  # the interval of each pulse
-        inner = (j >= 2) & (j + 3 <= nk - 1)  # the 6 knots of its interval are all knots of the block
-        if hk == 1 or not inner.any() or nk + np.count_nonzero(~inner) >= npul:  # every pulse anyway
+        if not even or interp == 1:
             out[:, sel] = self.elevation(t, pos[:, sel, 0], pos[:, sel, 1])
             return out
-        q = np.arange(nk) * hk
-        exact = self.elevation(t[q], pos[q][:, sel, 0], pos[q][:, sel, 1])  # [K, S]
-        val = np.empty((npul, sel.size))
-        pi = np.flatnonzero(inner)
-        ji = j[pi]
-        w = lagrange_weights((pi - ji * hk) / hk)  # [P', 6]
-        acc_v = w[:, 0, None] * exact[ji - 2]
-        for i in range(1, LAGRANGE_NODES.size):  # a fixed order of the six terms
-            acc_v = acc_v + w[:, i, None] * exact[ji + LAGRANGE_NODES[i]]
-        val[pi] = acc_v
-        edge = np.flatnonzero(~inner)  # near the block's ends: exact
-        val[edge] = self.elevation(t[edge], pos[edge][:, sel, 0], pos[edge][:, sel, 1])
+        # the points' largest horizontal acceleration [m/s^2] and jerk [m/s^3], from the velocities' differences
+        acc, jerk = _elevation.acceleration_bounds(vel, sel, dt)
+        w_m = jerk / acc if acc > 0 else 0.0  # how fast the acceleration turns [rad/s]
+        b6 = amp * sixth_derivative_bound(enc + self.k * float(np.max(dv[sel])), self.k * acc, w_m)  # [N]
+        tol = INTERP_TOL * sigma
+        groups = component_groups(b6, tol, dt) if interp is None else [(np.arange(amp.size), int(interp), tol)]
+        xs, ys = pos[:, sel, 0], pos[:, sel, 1]
+        val = np.zeros((npul, sel.size))
+        for comps, h, tol_g in groups:  # slow then fast: a fixed order
+            st = knot_stencils(npul, h, float(np.sum(b6[comps])) * dt**6 / 720.0, tol_g)
+            if st is None:  # as many knots as pulses: exact
+                val += self._sum(t, xs, ys, comps)
+                continue
+            knots, start, w = st
+            exact = self._sum(t[knots], xs[knots], ys[knots], comps)  # [K, S]
+            part = w[:, 0, None] * exact[start]
+            for i in range(1, 6):  # a fixed order of the six terms
+                part = part + w[:, i, None] * exact[start + i]
+            val += part
         out[:, sel] = val
         return out
 
