@@ -657,3 +657,27 @@ def test_no_kernel_is_compiled_with_fastmath():
     root = Path(__file__).resolve().parents[1] / "shipsim"
     bad = [str(p) for p in root.rglob("*.py") if re.search(r"fastmath\s*=\s*(True|\{)", p.read_text())]
     assert not bad, bad
+
+
+def test_free_space_paths_kernel_against_its_numpy_twin():
+    """The direct paths' compiled pass against its numpy twin (einsum): lengths and gains within 1e-15, Doppler
+    within 1e-12 Hz (a dot product whose terms of about 60 Hz cancel), on points at a few km, moving in all three axes; zero RCS gives zero gain; the exact range and radial speed of
+    one hand-placed point (3-4-12: R = 13 m)."""
+    from shipsim.backends.free_space import free_space_paths_numpy
+
+    r = np.random.default_rng(4)
+    pos = np.array([4000.0, 300.0, 5.0]) + r.normal(size=(257, 33, 3)) * [20.0, 20.0, 2.0]
+    vel = r.normal(size=(257, 33, 3)) * [3.0, 3.0, 0.5]
+    rcs = np.abs(r.normal(size=33)) * 10
+    rcs[3] = 0.0
+    t = np.arange(257) * 2e-3
+    a = free_space_paths(t, pos, vel, rcs, (0.0, 0.0, 6.29), 0.1)
+    b = free_space_paths_numpy(t, pos, vel, rcs, (0.0, 0.0, 6.29), 0.1)
+    for name in ("length", "gain"):
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=1e-15, atol=0)
+    np.testing.assert_allclose(a.doppler, b.doppler, rtol=0, atol=1e-12)
+    assert a.gain.dtype == complex and np.all(a.gain[:, 3] == 0) and np.all(a.gain.imag == 0)
+    one = free_space_paths(t[:1], np.array([[[3.0, 4.0, 12.0]]]), np.array([[[0.0, 0.0, -1.3]]]), np.array([1.0]),
+                           (0.0, 0.0, 0.0), 0.1)
+    assert one.length[0, 0] == 26.0 and one.doppler[0, 0] == pytest.approx(-2 * (-1.3 * 12 / 13) / 0.1, rel=1e-15)
+    assert one.gain[0, 0] == pytest.approx(0.1 / ((4 * math.pi) ** 1.5 * 169.0), rel=1e-15)

@@ -17,8 +17,24 @@ def free_space_paths(t, positions, velocities, rcs, radar_position, wavelength):
     [N]; ``radar_position`` [m] shape [3]; ``wavelength`` [m]. Returns a :class:`PathTable` with
     length = 2 R (float64 exact distances), gain = lambda sqrt(sigma) / ((4 pi)^1.5 R^2) (so |gain|^2 is the radar
     equation's P_r / P_t for unit antenna gains), doppler = -(2 / lambda) dR/dt. No sea mask here: the shared
-    rules (:func:`shipsim.backends.base.apply_rules`) remove points below the sea.
+    rules (:func:`shipsim.backends.base.apply_rules`) remove points below the sea. One compiled pass
+    (:func:`shipsim.backends._free_space.direct_paths`; its twin :func:`free_space_paths_numpy`).
     """
+    from ._free_space import direct_paths
+
+    pos = np.ascontiguousarray(positions, dtype=float)
+    vel = np.ascontiguousarray(velocities, dtype=float)
+    shape = pos.shape[:2]
+    length, gain, doppler = direct_paths(pos, vel, np.ascontiguousarray(radar_position, dtype=float),
+                                         np.sqrt(np.asarray(rcs, dtype=float)), float(wavelength),
+                                         np.empty(shape), np.empty(shape, complex), np.empty(shape))
+    n = pos.shape[1]
+    return PathTable(np.asarray(t), length, gain, doppler, np.arange(n), np.zeros(n, dtype=int))
+
+
+def free_space_paths_numpy(t, positions, velocities, rcs, radar_position, wavelength):
+    """(numpy twin of :func:`shipsim.backends._free_space.direct_paths`, which tests it) :func:`free_space_paths`
+    in array operations."""
     d = positions - np.asarray(radar_position, dtype=float)[None, None, :]
     r = np.sqrt(np.einsum("pni,pni->pn", d, d))
     rdot = np.einsum("pni,pni->pn", d, velocities) / r
