@@ -110,6 +110,30 @@ def fit_left(fig, axes, least_in):
                 ax.set_position(spec.get_position(fig))
 
 
+def fit_titles(fig, least_pt=6.0):
+    """Fit every axes title of ``fig`` into its axes' width (a user's long case name in it): a title wider than
+    its axes is set smaller, down to ``least_pt`` [pt], and, still too wide, cut with an ellipsis (so it never
+    leaves the figure or runs into a colour bar). Titles that fit are not touched; each is measured once on the
+    figure's renderer (no draw)."""
+    r = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        t = ax.title
+        text = t.get_text()
+        if not text or not ax.get_visible():
+            continue
+        avail = ax.bbox.width
+        width = t.get_window_extent(r).width
+        if width <= avail:
+            continue
+        t.set_fontsize(max(least_pt, t.get_fontsize() * avail / width * 0.98))
+        for _ in range(8):  # each cut keeps the share of the text that fits: two or three are enough
+            width = t.get_window_extent(r).width
+            if width <= avail or len(text) <= 4:
+                break
+            text = text[:max(3, int(len(text) * avail / width) - 2)].rstrip()
+            t.set_text(text + "\u2026")
+
+
 def save_figure(fig, path, overwrite=False):
     """Save ``fig`` atomically (never over an existing file unless ``overwrite``) in the format of the file's
     suffix (:data:`FORMATS`; PNG otherwise) at :func:`figure_dpi`; a pyplot figure is closed."""
@@ -345,6 +369,7 @@ def _spectrogram_figure(ds, dyn_db=40.0):
                          lim=lim)
     _colorbar(fig, im, None, "dB re max of all cases", -dyn_db, cax=fig.add_subplot(gs[1:, 1]))
     fit_left(fig, axes, 0.75)
+    fit_titles(fig)
     return fig
 
 
@@ -392,6 +417,7 @@ def _radar_figure(ds):
     else:
         axes[1].set_axis_off()
         caxes[1].set_axis_off()
+    fit_titles(fig)
     return fig
 
 

@@ -171,8 +171,41 @@ def calm_result(tmp_path_factory):
     return run_yaml(tmp_path_factory.mktemp("calm"), CALM, "calm_six_cases")
 
 
+LONG = """name: long_case_names
+duration_s: 1.2
+motion: {num_frequencies: 30}
+radar: {noise: false}
+outputs: {figures: false}
+cases:
+  - {name: all_degrees_of_freedom_in_the_full_sea_state_four_seaway_case_a, dofs: [heave, roll, pitch, yaw]}
+  - {name: roll_only_with_a_name_that_a_user_might_well_write_out_in_full, dofs: [roll]}
+"""
+
+
+@pytest.fixture(scope="module")
+def long_result(tmp_path_factory):
+    """Two cases whose names are longer than a panel is wide."""
+    return run_yaml(tmp_path_factory.mktemp("long"), LONG, "long_case_names")
+
+
+def test_long_case_names_are_fitted_not_dropped(long_result):
+    """A title too wide for its panel is set smaller and, still too wide, cut with an ellipsis; a title that fits
+    keeps its 9 pt and its text."""
+    with io.ResultView(long_result) as ds:
+        fig = plotting._spectrogram_figure(ds)
+    titles = [ax.title for ax in fig.axes if ax.title.get_text()]
+    cut = [t for t in titles if t.get_text().endswith("\u2026")]
+    assert cut and all(t.get_fontsize() >= 6.0 for t in titles)
+    assert all(t.get_text()[:10] in ("(b) micro-", "(c) micro-") for t in cut)
+    fig = plotting.new_figure((6, 3), layout=None)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.set_title("short", fontsize=9)
+    plotting.fit_titles(fig)
+    assert ax.title.get_text() == "short" and ax.title.get_fontsize() == 9
+
+
 @pytest.mark.filterwarnings("ignore:Degrees of freedom")
-@pytest.mark.parametrize("which", ["result", "calm_result"])
+@pytest.mark.parametrize("which", ["result", "calm_result", "long_result"])
 def test_run_figures_fixed_layout_keeps_every_text_inside_and_apart(which, request):
     result = request.getfixturevalue(which)
     """The run's three figures are laid out with fixed margins (no constrained layout: plotting.margins), so
