@@ -37,7 +37,8 @@ _S1, _S2, _S3, _S4, _S5, _S6, _S7, _S8 = (float(Fraction((-1) ** k, math.factori
 @nb.njit(cache=True, inline="always")
 def sincos_reduced(x):
     """(cos ``x``, sin ``x``) for |x| <= :data:`PHASE_MAX` [rad], each within 2.2e-16 of libm's (no branch:
-    vectorizable)."""
+    vectorizable). NaN gives NaN; outside the domain (|x| > PHASE_MAX, infinities) the result is not a cosine
+    (callers check the domain first and use libm there); sin(-0.0) is +0.0."""
     q = math.floor(x * _TWO_OVER_PI + 0.5)  # the nearest quadrant
     r = (x - q * _P1) - q * _P2  # x - q pi/2, |r| <= pi/4 (to rounding)
     z = r * r

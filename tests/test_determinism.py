@@ -121,6 +121,19 @@ def test_a_run_is_bit_identical_with_1_and_2_threads():
     assert one == two, sorted(k for k in one if one[k] != two[k])
 
 
+def test_synthesis_beyond_the_vectorized_phase_range_uses_numpy():
+    """A uniform grid whose phasor table would reach past PHASE_MAX (10 samples a million seconds apart) is
+    tabulated by numpy's exp instead, and still agrees with the direct cosine sum to the rounding of phases of
+    1e7 rad."""
+    from shipsim import _trig
+
+    m = _model(n=50)
+    t = np.arange(10) * 1.0e6
+    assert np.max(np.abs(m.omega_e)) * 9 * 1.0e6 > _trig.PHASE_MAX  # the branch it tests
+    s = m.synthesize(t)
+    np.testing.assert_allclose(s.displacement, m.evaluate_direct(t), rtol=0, atol=1e-7)
+
+
 def test_clutter_displacement_is_a_fixed_order_sum():
     # the clutter's footprint-averaged surface displacement, formerly two complex BLAS products
     from shipsim.motion._kernels import real_matmul

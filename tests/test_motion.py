@@ -536,3 +536,9 @@ def test_rao_table_cache_gives_the_parsed_table_and_follows_the_file(tmp_path, m
     changed = load_rao_table(p)
     assert not np.array_equal(changed.values["pitch"], ref.values["pitch"])
     assert cache.load("rao_tables", "0" * 64) is None
+    # the file is read once (its key and its parse see the same bytes): the parse never opens it again
+    p.write_text(p.read_text().replace("0.4,0.041", "0.4,0.042"))
+    opened, real_open = [], type(p).open
+    monkeypatch.setattr(type(p), "open", lambda self, *a, **k: opened.append(self) or real_open(self, *a, **k))
+    assert np.abs(load_rao_table(p).values["pitch"]).max() > 0
+    assert opened.count(p) == 1

@@ -661,8 +661,8 @@ def test_no_kernel_is_compiled_with_fastmath():
 
 def test_free_space_paths_kernel_against_its_numpy_twin():
     """The direct paths' compiled pass against its numpy twin (einsum): lengths and gains within 1e-15, Doppler
-    within 1e-12 Hz (a dot product whose terms of about 60 Hz cancel), on points at a few km, moving in all three axes; zero RCS gives zero gain; the exact range and radial speed of
-    one hand-placed point (3-4-12: R = 13 m)."""
+    within 1e-12 Hz (a dot product whose terms of about 60 Hz cancel), on points at a few km, moving in all three
+    axes; zero RCS gives zero gain; the exact range and radial speed of one hand-placed point (3-4-12: R = 13 m)."""
     from shipsim.backends.free_space import free_space_paths_numpy
 
     r = np.random.default_rng(4)
@@ -681,3 +681,19 @@ def test_free_space_paths_kernel_against_its_numpy_twin():
                            (0.0, 0.0, 0.0), 0.1)
     assert one.length[0, 0] == 26.0 and one.doppler[0, 0] == pytest.approx(-2 * (-1.3 * 12 / 13) / 0.1, rel=1e-15)
     assert one.gain[0, 0] == pytest.approx(0.1 / ((4 * math.pi) ** 1.5 * 169.0), rel=1e-15)
+
+
+def test_free_space_paths_shapes_are_checked_before_the_kernel():
+    """The compiled pass reads one RCS per point and one velocity per position: a single RCS is broadcast over the
+    points (as the numpy twin does), and mismatched shapes are refused by name instead of read out of bounds."""
+    from shipsim.backends.free_space import free_space_paths_numpy
+
+    pos = np.array([[[100.0, 0.0, 0.0], [0.0, 200.0, 0.0], [0.0, 0.0, 300.0]]])
+    vel = np.ones_like(pos)
+    a = free_space_paths(np.zeros(1), pos, vel, np.ones(1) * 2.0, [0.0, 0.0, 0.0], 0.1)
+    b = free_space_paths_numpy(np.zeros(1), pos, vel, np.ones(1) * 2.0, [0.0, 0.0, 0.0], 0.1)
+    np.testing.assert_allclose(a.gain, b.gain, rtol=1e-15)
+    with pytest.raises(ValueError, match="positions and velocities"):
+        free_space_paths(np.zeros(1), pos, vel[:, :2], np.ones(3), [0.0, 0.0, 0.0], 0.1)
+    with pytest.raises(ValueError):
+        free_space_paths(np.zeros(1), pos, vel, np.ones(2), [0.0, 0.0, 0.0], 0.1)

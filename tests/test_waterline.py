@@ -399,6 +399,12 @@ def test_block_motion_kernels_against_their_numpy_twins():
     acc, jerk = E.acceleration_bounds(circ, np.array([1]), dt)
     assert acc == pytest.approx(rad * om**2, rel=1e-3) and jerk == pytest.approx(rad * om**3, rel=1e-3)
     assert E.acceleration_bounds(circ, np.array([0]), dt) == (0.0, 0.0)
+    bad = circ.copy()
+    bad[7, 1, 2] = np.nan  # a NaN propagates as in the twins (numpy's max)
+    assert np.isnan(E.velocity_spread(bad)[3][1]) and np.isnan(S.velocity_spread_numpy(bad)[3][1])
+    bad[9, 1, 0] = np.nan
+    assert all(np.isnan(E.acceleration_bounds(bad, np.array([1]), dt)))
+    assert all(np.isnan(S.acceleration_bounds_numpy(bad, np.array([1]), dt)))
 
 
 @pytest.mark.parametrize("sea_state", [4, 6])
@@ -425,7 +431,7 @@ def test_elevation_near_is_the_exact_elevation_where_it_matters(sea_state, monke
     assert np.all(waterline_factor(pos[:, skipped, 2] - near[:, skipped], sigma) == 1.0)
     err = np.max(np.abs(near[:, ~skipped] - exact[:, ~skipped]))
     assert err <= INTERP_TOL * sigma
-    assert 0 < np.count_nonzero(near[:, ~skipped][:, 0] != exact[:, ~skipped][:, 0]) < len(t)  # interpolated
+    assert 0 < np.count_nonzero(near[:, ~skipped][:, 0] != exact[:, ~skipped][:, 0])  # interpolated
     every = waves.elevation_near(t, pos, vel, sigma, interp=1)
     np.testing.assert_array_equal(every[:, ~skipped], exact[:, ~skipped])
     assert 0 < skipped.sum() < skipped.size  # both kinds occur: the test tests both branches
@@ -475,6 +481,26 @@ def test_component_groups_partition_the_components_and_the_tolerance():
     h1 = int(knot_spacing(b6.sum(), 1e-4, 0.002))
     assert slow.size / hs + fast.size / hf < 200 / h1
     assert len(component_groups(np.ones(10), 1e-4, 0.002)) == 1
+
+
+@pytest.mark.parametrize("phase", [0.0, 0.7, 1.9, 2.8])
+def test_elevation_near_ends_hold_the_bound_at_the_spacing_limit(phase):
+    """One wave at a still point, the budget set so that the knot spacing is at its limit in the block's interior
+    (LAGRANGE_C (h dt)^6 a omega^6 just within it): the one-sided stencils at the block's ends would exceed the
+    budget by up to 4x, and elevation_near keeps every pulse within it (the ends refined with the bound's own
+    scale: a wrong power of dt in it fails here)."""
+    from shipsim.clutter.spectrum import INTERP_TOL, LAGRANGE_C, WaveField
+
+    om, a, dt, h = 2.5, 0.4, 0.002, 40
+    wf = WaveField(np.array([om]), np.array([0.0]), np.array([a * np.exp(1j * phase)]), 0.0, np.zeros(3))
+    t = np.arange(1000) * dt
+    pos, vel = np.zeros((t.size, 1, 3)), np.zeros((t.size, 1, 3))
+    sigma = LAGRANGE_C * (h * dt) ** 6 * a * om**6 / INTERP_TOL * 1.000001  # spacing h exactly
+    exact = wf.elevation(t, pos[..., 0], pos[..., 1])
+    near = wf.elevation_near(t, pos, vel, sigma, margin=1e9)
+    err = np.abs(near - exact)[:, 0]
+    assert err.max() <= INTERP_TOL * sigma
+    assert err[h * 3:-h * 3].max() > 0.2 * INTERP_TOL * sigma  # the interior is near its budget: a sharp case
 
 
 @pytest.mark.parametrize("amplitude,omega_m", [(5.0, 0.6), (2.0, 2.0), (0.5, 6.0), (0.3, 8.0)])

@@ -24,10 +24,15 @@ def free_space_paths(t, positions, velocities, rcs, radar_position, wavelength):
 
     pos = np.ascontiguousarray(positions, dtype=float)
     vel = np.ascontiguousarray(velocities, dtype=float)
+    if pos.ndim != 3 or pos.shape[2] != 3 or vel.shape != pos.shape:
+        raise ValueError(f"free_space_paths: positions and velocities must be [P, N, 3] alike; got {pos.shape} and "
+                         f"{vel.shape}")
     shape = pos.shape[:2]
-    length, gain, doppler = direct_paths(pos, vel, np.ascontiguousarray(radar_position, dtype=float),
-                                         np.sqrt(np.asarray(rcs, dtype=float)), float(wavelength),
-                                         np.empty(shape), np.empty(shape, complex), np.empty(shape))
+    # the kernel reads one value per point: rcs broadcast to [N] as numpy would (a wrong length raises here)
+    sqrt_rcs = np.ascontiguousarray(np.broadcast_to(np.sqrt(np.asarray(rcs, dtype=float)), (shape[1],)))
+    radar = np.ascontiguousarray(np.broadcast_to(np.asarray(radar_position, dtype=float), (3,)))
+    length, gain, doppler = direct_paths(pos, vel, radar, sqrt_rcs, float(wavelength), np.empty(shape),
+                                         np.empty(shape, complex), np.empty(shape))
     n = pos.shape[1]
     return PathTable(np.asarray(t), length, gain, doppler, np.arange(n), np.zeros(n, dtype=int))
 

@@ -29,8 +29,12 @@ def velocity_spread(vel):
         for j in range(m):
             ex = vel[p, j, 0] - vbx
             ey = vel[p, j, 1] - vby
-            d2[j] = max(d2[j], ex * ex + ey * ey)
-            vz[j] = max(vz[j], abs(vel[p, j, 2]))
+            e2 = ex * ex + ey * ey
+            if e2 > d2[j] or e2 != e2:  # a NaN propagates and stays, as in numpy's max
+                d2[j] = e2
+            az = abs(vel[p, j, 2])
+            if az > vz[j] or az != az:
+                vz[j] = az
     return vbx, vby, np.sqrt(d2), vz
 
 
@@ -48,9 +52,13 @@ def acceleration_bounds(vel, sel, dt):
             j = sel[s]
             ax = (vel[p + 1, j, 0] - vel[p, j, 0]) / dt
             ay = (vel[p + 1, j, 1] - vel[p, j, 1]) / dt
-            a2 = max(a2, ax * ax + ay * ay)
+            q = ax * ax + ay * ay
+            if q > a2 or q != q:  # a NaN propagates and stays, as in numpy's max
+                a2 = q
             if p + 2 < npul:
                 bx = ((vel[p + 2, j, 0] - vel[p + 1, j, 0]) / dt - ax) / dt
                 by = ((vel[p + 2, j, 1] - vel[p + 1, j, 1]) / dt - ay) / dt
-                j2 = max(j2, bx * bx + by * by)
+                q = bx * bx + by * by
+                if q > j2 or q != q:
+                    j2 = q
     return math.sqrt(a2), math.sqrt(j2)

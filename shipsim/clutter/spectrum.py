@@ -102,7 +102,8 @@ def knot_stencils(npul, h, scale, tol):
     interval, one-sided near the ends; the Lagrange weights of the actual nodes. The error at pulse p is at most
     ``scale`` |prod_i (p - x_i)| (``scale`` = max|f^(6)| dt^6 / 6! [m per pulse^6]); wherever that exceeds
     ``tol`` [m] (the one-sided ends, a short last interval) a knot is added mid-interval and the stencils
-    rebuilt, so the bound holds at every pulse. A knot keeps its exact value (weight 1 on itself, 0 elsewhere)."""
+    rebuilt, so the bound holds at every pulse. A knot keeps its group's exact value (weight 1 on itself, 0
+    elsewhere); the groups' sums added, the elevation there is the exact one to rounding."""
     knots = np.arange(0, npul, max(1, int(h)))
     if knots[-1] != npul - 1:
         knots = np.append(knots, npul - 1)

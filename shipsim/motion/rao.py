@@ -330,11 +330,14 @@ def load_rao_table(path, _fast=True):
         return _read_rao_table(path, _fast)
     from .. import cache
 
-    key = cache.key_of({"table": hashlib.sha256(path.read_bytes()).hexdigest(),
-                        "code": cache.code_digest(Path(__file__))})
-    table = _table_from_arrays(cache.load("rao_tables", key), path)
+    data = path.read_bytes()  # read once: the key and the parse see the same bytes
+    try:
+        key = cache.key_of({"table": hashlib.sha256(data).hexdigest(), "code": cache.code_digest(Path(__file__))})
+        table = _table_from_arrays(cache.load("rao_tables", key), path)
+    except (OSError, RuntimeError):  # no source to digest, no home folder for the cache: parse, store nothing
+        return _read_rao_table(path, _fast, data)
     if table is None:
-        table = _read_rao_table(path, _fast)
+        table = _read_rao_table(path, _fast, data)
         cache.store("rao_tables", key, _table_arrays(table))
     return table
 
@@ -356,6 +359,8 @@ def _table_from_arrays(arrays, path):
         return None
     try:
         omega, heading, speed = arrays["omega"], arrays["heading"], arrays.get("speed")
+        if arrays["dofs"].size == 0 or np.any(arrays["dofs"] < 0):
+            return None
         dofs = [DOFS[int(i)] for i in arrays["dofs"]]
         values = {d: arrays[f"values_{d}"] for d in dofs}
     except (KeyError, IndexError, ValueError, TypeError):
@@ -368,10 +373,16 @@ def _table_from_arrays(arrays, path):
     return TableRAO(omega, heading, values, source=str(path), speed=speed)
 
 
-def _read_rao_table(path, _fast=True):
-    """:func:`load_rao_table` without the cache: parse the file (``path`` a Path to a file)."""
+def _read_rao_table(path, _fast=True, data=None):
+    """:func:`load_rao_table` without the cache: parse the file (``path`` a Path to a file), or its bytes ``data``
+    when the caller has read them (split into lines as the file would be)."""
+    import io
+
     try:
-        with path.open(newline="", encoding="utf-8-sig") as fh:  # a spreadsheet's byte-order mark is accepted
+        # a spreadsheet's byte-order mark is accepted
+        fh = path.open(newline="", encoding="utf-8-sig") if data is None else \
+            io.StringIO(data.decode("utf-8-sig"), newline="")
+        with fh:
             lines = [row for row in fh if row.strip() and not row.lstrip().startswith("#")]
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not a text CSV file in UTF-8") from None
