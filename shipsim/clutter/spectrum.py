@@ -144,7 +144,6 @@ def sixth_derivative_bound(rate, curvature, motion_frequency=0.0):
             + 15 * x2**3 + 6 * x1 * x5 + 15 * x2 * x4 + 10 * x3**2 + x6)
 
 
-
 def velocity_spread_numpy(vel):
     """(numpy twin of :func:`shipsim.clutter._elevation.velocity_spread`, which tests it) (vbx, vby, dv [M],
     vz [M]) [m/s] of velocities ``vel`` [P, M, 3] [m/s]."""
@@ -163,6 +162,7 @@ def acceleration_bounds_numpy(vel, sel, dt):
     j_h = (a_h[1:] - a_h[:-1]) / dt
     jerk = float(np.max(np.hypot(j_h[..., 0], j_h[..., 1]))) if j_h.size else 0.0
     return acc, jerk
+
 
 class WaveField:
     """The run's long waves at earth points: components of a MotionModel (``omega`` [rad/s], ``chi`` [rad],
