@@ -68,6 +68,8 @@ class _Bar:
         self.label, self.enabled, self.bar = label, enabled, None
 
     def __call__(self, done, total, message=""):
+        if _CTRL_C_SEEN:  # a Ctrl-C whose KeyboardInterrupt was swallowed (a __del__, an HDF5 callback): stop now
+            raise KeyboardInterrupt
         if not self.enabled:
             return
         if self.bar is None:
@@ -667,10 +669,45 @@ def _interrupted():
     """Report Ctrl-C and ignore any further one, so that the exit status stays 130 while the process ends."""
     import signal
 
+    global _INTERRUPTED
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     print("shipsim: interrupted", file=sys.stderr)
+    _INTERRUPTED = True
     return 130
 
 
+#: set by :func:`_interrupted`: the command was stopped by Ctrl-C (read by :func:`entry`)
+_INTERRUPTED = False
+
+
+#: set by the command's Ctrl-C handler (:func:`entry`): checked between the run's blocks (the progress callback),
+#: so a KeyboardInterrupt that Python reported as ignored (raised inside a __del__ or a weakref callback) or that
+#: HDF5 swallowed in one of its callbacks still stops the run at the next block
+_CTRL_C_SEEN = False
+
+
+def _on_ctrl_c(signum, frame):
+    global _CTRL_C_SEEN
+    _CTRL_C_SEEN = True
+    raise KeyboardInterrupt
+
+
+def entry():
+    """The ``shipsim`` command (console script, ``python -m shipsim``): :func:`main`, then the process's exit.
+    Ctrl-C raises KeyboardInterrupt as Python's own handler does, and is also remembered (:data:`_CTRL_C_SEEN`).
+    After a Ctrl-C the command has already removed what it was writing, and the process ends at once with status
+    130 once its output is flushed: an interpreter finalizing after a start-up cut short inside numba's or
+    HDF5's initialisation sometimes crashed (status -11) or re-raised the signal (-2) instead of exiting 130."""
+    import signal
+
+    signal.signal(signal.SIGINT, _on_ctrl_c)
+    code = main()
+    if _INTERRUPTED:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -224,18 +224,20 @@ class ResultWriter:
         dims = {"case": len(cases), "slow_time": npulses, "range": nbins, "scatterer": nscat}
         if nraw is not None:
             dims["fast_time"] = nraw
-        f.dimensions = dims
         chunk = min(block, npulses)
         self._chunk = chunk
-        for name in STREAMED:
-            if name.startswith("raw") and nraw is None:
-                continue
-            vdims, units, long = VARIABLES[name]
-            shape = (1, chunk, dims[vdims[2]])
-            with _deferred_sigint():
+        # every HDF5 call here (the dimensions and their scales, the variables, their attributes) runs with Ctrl-C
+        # held: HDF5 swallows a KeyboardInterrupt raised inside its callbacks, and the run went on to its end
+        with _deferred_sigint():
+            f.dimensions = dims
+            for name in STREAMED:
+                if name.startswith("raw") and nraw is None:
+                    continue
+                vdims, units, long = VARIABLES[name]
+                shape = (1, chunk, dims[vdims[2]])
                 v = f.create_variable(name, vdims, np.float32, chunks=shape, compression="gzip", compression_opts=1,
                                       shuffle=True)
-            v.attrs.update({"units": units, "long_name": long})
+                v.attrs.update({"units": units, "long_name": long})
 
     def write_block(self, case, sl, echo, doppler, raw=None):
         """Write one block: ``echo`` [b, nbins] complex, ``doppler`` [b, nscat] [Hz], ``raw`` or None.

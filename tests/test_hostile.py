@@ -126,6 +126,24 @@ def test_ctrl_c_during_a_run_exits_130_and_leaves_nothing(tmp_path, figures):
     assert left == [], left
 
 
+def test_a_swallowed_ctrl_c_still_stops_the_run_at_the_next_block(monkeypatch):
+    """A Ctrl-C whose KeyboardInterrupt was lost (raised inside a __del__, or inside an HDF5 callback, which
+    swallows it) is remembered by the command's handler, and the progress callback between blocks raises it
+    again; without a Ctrl-C the callback does nothing of the kind."""
+    from shipsim import cli
+
+    monkeypatch.setattr(cli, "_CTRL_C_SEEN", False)  # restored to False after the test, whatever happens here
+    bar = cli._Bar("x", enabled=False)
+    bar(0, 10)
+    with pytest.raises(KeyboardInterrupt):
+        cli._on_ctrl_c(2, None)
+    assert cli._CTRL_C_SEEN
+    with pytest.raises(KeyboardInterrupt):
+        bar(1, 10)
+    cli._CTRL_C_SEEN = False
+    bar(2, 10)
+
+
 def test_stale_temporaries_of_a_killed_run_are_removed(tmp_path):
     target = tmp_path / "r.nc"
     stale = tmp_path / ".r.nc.999999.abcd.tmp"  # left by a kill -9 (no such process)
