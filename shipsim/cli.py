@@ -650,9 +650,10 @@ def build_parser():
 
 
 def main(argv=None):
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    global _CTRL_C_SEEN
+    _CTRL_C_SEEN = False  # a fresh command (main may be called again in one process)
     try:
+        args = build_parser().parse_args(argv)  # a Ctrl-C during the parser's imports is an interruption too
         return args.func(args)
     except ShipsimError as e:
         print(f"shipsim: error: {' '.join(str(e).split())}", file=sys.stderr)
@@ -669,20 +670,18 @@ def _interrupted():
     """Report Ctrl-C and ignore any further one, so that the exit status stays 130 while the process ends."""
     import signal
 
-    global _INTERRUPTED
+    global _CTRL_C_SEEN
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     print("shipsim: interrupted", file=sys.stderr)
-    _INTERRUPTED = True
+    _CTRL_C_SEEN = True
     return 130
 
 
-#: set by :func:`_interrupted`: the command was stopped by Ctrl-C (read by :func:`entry`)
-_INTERRUPTED = False
-
-
-#: set by the command's Ctrl-C handler (:func:`entry`): checked between the run's blocks (the progress callback),
-#: so a KeyboardInterrupt that Python reported as ignored (raised inside a __del__ or a weakref callback) or that
-#: HDF5 swallowed in one of its callbacks still stops the run at the next block
+#: the command was stopped by Ctrl-C: set by the command's Ctrl-C handler (:func:`entry`) and by
+#: :func:`_interrupted`, cleared when :func:`main` starts. Checked between the run's blocks (the progress
+#: callback), so a KeyboardInterrupt that Python reported as ignored (raised inside a __del__ or a weakref
+#: callback) or that HDF5 swallowed in one of its callbacks still stops the run at the next block; read by
+#: :func:`entry` for the exit status
 _CTRL_C_SEEN = False
 
 
@@ -702,7 +701,7 @@ def entry():
 
     signal.signal(signal.SIGINT, _on_ctrl_c)
     code = main()
-    if _INTERRUPTED:
+    if _CTRL_C_SEEN:
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(130)

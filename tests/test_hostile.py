@@ -106,7 +106,7 @@ sys.exit(0)
     assert not list(tmp_path.glob(".*.tmp"))
 
 
-@pytest.mark.parametrize("figures", ["false", "true"])  # true: the figure child is alive when Ctrl-C comes
+@pytest.mark.parametrize("figures", ["false", "true"])  # true: the run draws its figures after its pulses
 def test_ctrl_c_during_a_run_exits_130_and_leaves_nothing(tmp_path, figures):
     p = tmp_path / "s.yaml"
     # a record long enough that the run is still going when Ctrl-C comes (60 s of it now took about a second, and
@@ -142,6 +142,16 @@ def test_a_swallowed_ctrl_c_still_stops_the_run_at_the_next_block(monkeypatch):
         bar(1, 10)
     cli._CTRL_C_SEEN = False
     bar(2, 10)
+
+
+def test_a_new_command_forgets_an_earlier_ctrl_c(monkeypatch, capsys):
+    """main() called again in one process (a notebook, a test) starts with no Ctrl-C remembered: a run would
+    otherwise stop at its first block for a Ctrl-C of an earlier command."""
+    from shipsim import cli
+
+    monkeypatch.setattr(cli, "_CTRL_C_SEEN", True)
+    assert cli.main(["backends"]) == 0
+    assert not cli._CTRL_C_SEEN
 
 
 def test_stale_temporaries_of_a_killed_run_are_removed(tmp_path):
