@@ -542,3 +542,31 @@ def test_rao_table_cache_gives_the_parsed_table_and_follows_the_file(tmp_path, m
     monkeypatch.setattr(type(p), "open", lambda self, *a, **k: opened.append(self) or real_open(self, *a, **k))
     assert np.abs(load_rao_table(p).values["pitch"]).max() > 0
     assert opened.count(p) == 1
+
+
+def test_rao_table_without_a_cache_is_parsed_but_a_wrapped_ctrl_c_stops(tmp_path, monkeypatch):
+    """No home folder for the cache (Path.home() raises RuntimeError): the table is parsed and nothing stored. A
+    Ctrl-C that Python delivered wrapped in a RuntimeError (inside a class body being built) is not taken for
+    that: it stops the read."""
+    from shipsim import cache
+
+    p = tmp_path / "t.csv"
+    p.write_text("dof,heading_deg,omega_rad_s,amplitude_si,phase_rad\n"
+                 + "".join(f"heave,0,{w},1.0,0.0\n" for w in (0.4, 0.9, 1.5)))
+
+    def no_home(*a):
+        raise RuntimeError("Could not determine home directory.")
+
+    monkeypatch.setattr(cache, "load", no_home)
+    assert np.array_equal(load_rao_table(p).values["heave"].real.ravel(), np.ones(3))
+
+    def wrapped_ctrl_c(*a):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as e:
+            raise RuntimeError("__init_subclass__ of X failed") from e
+
+    monkeypatch.setattr(cache, "load", wrapped_ctrl_c)
+    with pytest.raises(RuntimeError) as e:
+        load_rao_table(p)
+    assert isinstance(e.value.__cause__, KeyboardInterrupt)

@@ -334,7 +334,9 @@ def load_rao_table(path, _fast=True):
     try:
         key = cache.key_of({"table": hashlib.sha256(data).hexdigest(), "code": cache.code_digest(Path(__file__))})
         table = _table_from_arrays(cache.load("rao_tables", key), path)
-    except (OSError, RuntimeError):  # no source to digest, no home folder for the cache: parse, store nothing
+    except (OSError, RuntimeError) as e:  # no source to digest, no home folder for the cache: parse, store nothing
+        if isinstance(e.__cause__ or e.__context__, KeyboardInterrupt):  # a Ctrl-C that arrived wrapped
+            raise
         return _read_rao_table(path, _fast, data)
     if table is None:
         table = _read_rao_table(path, _fast, data)
