@@ -35,12 +35,20 @@ def root():
     return Path(base) / "shipsim"
 
 
+_DIGESTS = {}
+
+
 def code_digest(*paths):
-    """SHA-256 (hex) of the bytes of the given source files (the code a cached result depends on)."""
-    h = hashlib.sha256()
-    for p in paths:
-        h.update(Path(p).read_bytes())
-    return h.hexdigest()
+    """SHA-256 (hex) of the bytes of the given source files (the code a cached result depends on), read once per
+    process for each set of paths: the code a process runs is the code it imported, whatever happens to the files
+    later."""
+    names = tuple(str(p) for p in paths)
+    if names not in _DIGESTS:
+        h = hashlib.sha256()
+        for p in paths:
+            h.update(Path(p).read_bytes())
+        _DIGESTS[names] = h.hexdigest()
+    return _DIGESTS[names]
 
 
 def key_of(parts):

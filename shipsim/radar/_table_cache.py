@@ -26,7 +26,6 @@ from .. import cache
 #: the cache namespace (a folder under the cache root)
 NAMESPACE = "response_tables"
 _SOURCES = ("waveform.py", "dsp.py")
-_code_digest = None
 
 
 def cache_dir():
@@ -35,12 +34,9 @@ def cache_dir():
 
 
 def _code():
-    """SHA-256 of the code that computes the table (read once per process)."""
-    global _code_digest
-    if _code_digest is None:
-        here = Path(__file__).parent
-        _code_digest = cache.code_digest(*(here / name for name in _SOURCES))
-    return _code_digest
+    """SHA-256 of the code that computes the table (read once per process by :func:`shipsim.cache.code_digest`)."""
+    here = Path(__file__).parent
+    return cache.code_digest(*(here / name for name in _SOURCES))
 
 
 def key(pulse):

@@ -213,21 +213,15 @@ def _plate_geometry(vertices, faces, sample=SAMPLE_M):
     return _GEOMETRY[key]
 
 
-_CODES = {}
-
-
 def _code(*modules):
     """SHA-256 of the code of this module, meshops and ``modules`` (file names beside them), read once per
-    process (the plates' and the points' cache keys)."""
-    names = ("points.py", "meshops.py", *modules)
-    if names not in _CODES:
-        from pathlib import Path
+    process by :func:`shipsim.cache.code_digest` (the plates' and the points' cache keys)."""
+    from pathlib import Path
 
-        from .. import cache
+    from .. import cache
 
-        here = Path(__file__).parent
-        _CODES[names] = cache.code_digest(*(here / n for n in names))
-    return _CODES[names]
+    here = Path(__file__).parent
+    return cache.code_digest(*(here / n for n in ("points.py", "meshops.py", *modules)))
 
 
 def _pack(geometry):
