@@ -14,35 +14,10 @@ import sys
 import warnings
 from pathlib import Path
 
+from .cmdline import check_out as _check_out
+from .cmdline import check_space as _check_space
+from .cmdline import show_warnings as _show_warnings
 from .errors import ConfigError, ShipsimError, human_duration
-
-
-def _check_out(out):
-    """The output folder: refuse one under a file, an existing non-folder, or one that cannot be written."""
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ShipsimError(f"--out {out}: exists and is not a folder")
-    q = out
-    while not q.exists():
-        q = q.parent
-    if not q.is_dir():
-        raise ShipsimError(f"--out {out}: {q} is a file, not a folder")
-    if not os.access(q, os.W_OK | os.X_OK):
-        raise ShipsimError(f"--out {out}: {q} is not writable")
-    return out
-
-
-def _check_space(out, nbytes):
-    """Refuse a run whose result file would not fit on the output folder's file system."""
-    import shutil
-
-    q = Path(out)
-    while not q.exists():
-        q = q.parent
-    free = shutil.disk_usage(q).free
-    if nbytes > free:
-        raise ShipsimError(f"--out {out}: the result needs up to {nbytes / 2**30:.1f} GiB, only "
-                           f"{free / 2**30:.1f} GiB free")
 
 
 def _outputs(plan, out):
@@ -112,17 +87,6 @@ class _BemBar:
     def close(self):
         if self.bar is not None:
             self.bar.close()
-
-
-def _show_warnings(caught):
-    """Print each warning once, on one line; returns the texts shown."""
-    seen = []
-    for w in caught:
-        text = " ".join(str(w.message).split())
-        if text not in seen:
-            seen.append(text)
-            print(f"shipsim: warning: {text}", file=sys.stderr)
-    return seen
 
 
 def _load(arg):

@@ -170,12 +170,15 @@ def _imports():
                     out.update(f"{target}.{a.name}" for a in node.names)
         mods[name] = out
     known = set(mods)
-    return {m: {t for t in ts if t in known and t != m} for m, ts in mods.items()}
+    # a module's own packages are imported before it whatever it says (``from . import solve``): not an edge
+    return {m: {t for t in ts if t in known and t != m and not m.startswith(t + ".")} for m, ts in mods.items()}
 
 
-def test_no_import_circle_among_the_pipeline_stages():
+def test_no_import_circle_in_the_package():
+    """No circle of imports anywhere in shipsim, counting the imports inside functions too (a circle there is
+    a helper that lives in the wrong module, e.g. a sub-command reaching back into the command line)."""
     g = _imports()
-    stages = {m for m in g if m.startswith("shipsim.pipeline.")}
+    stages = set(g)
     seen, stack = {}, []
 
     def visit(m):

@@ -12,7 +12,7 @@ from ..errors import ShipsimError
 def main(args):
     """The ``shipsim export`` command (module docstring)."""
     from .. import io
-    from ..cli import _check_out
+    from ..cmdline import check_out as _check_out
 
     if importlib.util.find_spec("sigmf") is None:
         raise ShipsimError("shipsim export --sigmf: needs the sigmf package: pip install 'shipsim[sigmf]'")

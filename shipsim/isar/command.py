@@ -81,10 +81,12 @@ def main(args):
     import warnings
 
     from .. import config
-    from ..cli import _check_out, _show_warnings
+    from ..cmdline import check_out as _check_out
+    from ..cmdline import show_warnings as _show_warnings
     from ..resources import scenario_path
     from .plots import isar_figures
     from .product import result_arrays
+    from .truth import omega_eff_samples
 
     src = Path(args.source)
     out = _check_out(args.out)
@@ -95,7 +97,7 @@ def main(args):
         else:
             cfg = config.load(scenario_path(args.source))
             plan, products, written, res = from_scenario(args, cfg, out)
-            omega_t = [_omega_t(plan, c.motion, c.motion_rate) for c in res.cases]
+            omega_t = [omega_eff_samples(plan, c.motion, c.motion_rate) for c in res.cases]
         coords, data = result_arrays(products, plan.radar.wavelength)
         figs = isar_figures(data, coords, plan.case_names, plan.name, out, args.overwrite, omega_t)
     _show_warnings(caught)
@@ -116,23 +118,13 @@ def main(args):
     return 0
 
 
-def _omega_t(plan, motion, motion_rate):
-    """(t [s], |Omega_eff(t)| [rad/s]) of a case's motion, for the selection figure (every 10th pulse)."""
-    from ..motion.synthesis import MotionSeries
-    from .truth import omega_eff_series
-
-    sl = slice(None, None, 10)
-    s = MotionSeries(plan.t[sl], np.asarray(motion)[:, sl], np.asarray(motion_rate)[:, sl],
-                     np.zeros_like(np.asarray(motion)[:, sl]), ())
-    return plan.t[sl], np.linalg.norm(omega_eff_series(plan.track, s, plan.radar.position), axis=1)
-
-
 def from_result(args, path, out):
     """ISAR of a saved result file: (plan, products, omega_t, written file)."""
     from .. import config, io
     from ..motion.synthesis import MotionSeries
     from ..pipeline import build
     from .product import isar_case
+    from .truth import omega_eff_samples
 
     with io.open_result(path) as view:
         if "resolved_config_json" not in view.attrs:
@@ -156,7 +148,7 @@ def from_result(args, path, out):
             products.append(isar_case(plan.isar, echo, plan.t, plan.radar.prf, plan.radar.wavelength,
                                       plan.window.spacing, range0, gate, plan.reference.two_way_length, mocomp,
                                       plan.track, series, plan.scatterers.positions, plan.radar.position))
-            omega_t.append(_omega_t(plan, disp, vel))
+            omega_t.append(omega_eff_samples(plan, disp, vel))
     from .product import result_arrays
 
     coords, data = result_arrays(products, plan.radar.wavelength)

@@ -136,13 +136,13 @@ def sequence_figure(data, coords, c, case_name, path, overwrite=False, max_panel
 def run_figures(result, out, overwrite=False):
     """The ISAR figures of an in-memory run (:class:`shipsim.pipeline.run.RunResult` whose cases carry their ISAR
     products), with the truth's |Omega_eff(t)| in the selection plot (``shipsim run`` with ``isar.enabled``)."""
-    from .command import _omega_t
+    from .truth import omega_eff_samples
     from .product import result_arrays
 
     from ..plotting import figure_options
 
     coords, data = result_arrays([c.isar for c in result.cases], result.radar.wavelength)
-    omega_t = [_omega_t(result.plan, c.motion, c.motion_rate) for c in result.cases]
+    omega_t = [omega_eff_samples(result.plan, c.motion, c.motion_rate) for c in result.cases]
     pr = result.plan.products
     with figure_options(pr.figure_dpi):
         return isar_figures(data, coords, result.plan.case_names, result.plan.name, out, overwrite, omega_t,

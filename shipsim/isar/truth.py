@@ -201,3 +201,14 @@ def omega_eff_series(track, series, radar_position):
     los = ref - np.asarray(radar_position, float)[None, :]
     los /= np.linalg.norm(los, axis=1, keepdims=True)
     return effective_rotation(w, los)
+
+
+def omega_eff_samples(plan, motion, motion_rate, every=10):
+    """(t [s] [P'], |Omega_eff(t)| [rad/s] [P']) of a case's motion at every ``every``-th pulse (the ISAR window
+    selection figure): ``plan`` a :class:`shipsim.pipeline.plan.Plan`, ``motion``, ``motion_rate`` [6, P] (SI)."""
+    from ..motion.synthesis import MotionSeries
+
+    sl = slice(None, None, every)
+    m = np.asarray(motion)[:, sl]
+    s = MotionSeries(plan.t[sl], m, np.asarray(motion_rate)[:, sl], np.zeros_like(m), ())
+    return plan.t[sl], np.linalg.norm(omega_eff_series(plan.track, s, plan.radar.position), axis=1)

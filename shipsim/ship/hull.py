@@ -1,5 +1,7 @@
-"""The box test hull (``ship.hull: box``, the earlier stand-in for the LCU 1610) in the body frame (x forward, y
-port, z up, waterline z = 0), and the sea plane of the ray tracer's scene.
+"""The sea plane of the ray tracer's scene, and the box test hull (``ship.hull: box``, the earlier stand-in for the
+LCU 1610) in the body frame (x forward, y port, z up, waterline z = 0): :func:`landing_craft_hull`, whose home is
+:mod:`shipsim.ship.model` with the other meshes (re-exported here: this module imports the model, never the other
+way round).
 
 Closed boxes, consistent with :func:`shipsim.ship.scatterers.landing_craft_scatterers`: the hull from keel
 (z = -T) to the wing-wall tops (z = 2.8 m) over the waterline length, the raised bow ramp, the starboard-aft
@@ -11,20 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import box, combine  # noqa: F401 - the mesh primitives have one home (shipsim.ship.model)
-
-
-def landing_craft_hull(length_overall=41.1, beam=8.8, draught=1.9):
-    """(vertices [V, 3] [m], faces [F, 3]) of the landing-craft hull (a few closed boxes)."""
-    hl = length_overall / 2 - 1.0
-    hb = beam / 2
-    parts = [
-        box((-hl, -hb, -draught), (hl, hb, 2.8)),  # hull to the wing-wall tops
-        box((hl, -3.2, 0.8), (hl + 1.1, 3.2, 3.6)),  # bow ramp, raised
-        box((-18.2, -4.3, 2.8), (-11.8, -0.9, 6.5)),  # pilothouse, aft starboard
-        box((-15.15, -2.75, 6.5), (-14.85, -2.45, 12.0)),  # mast
-    ]
-    return combine(parts)
+from .model import box, combine, landing_craft_hull  # noqa: F401 - the meshes have one home (shipsim.ship.model)
 
 
 def sea_plane(half_size=3.0e5):

@@ -530,9 +530,22 @@ _CACHE = {}
 
 
 # -- the box test hull ----------------------------------------------------------------------------------------------
+def landing_craft_hull(length_overall=41.1, beam=8.8, draught=1.9):
+    """(vertices [V, 3] [m], faces [F, 3]) of the landing-craft hull (a few closed boxes)."""
+    hl = length_overall / 2 - 1.0
+    hb = beam / 2
+    parts = [
+        box((-hl, -hb, -draught), (hl, hb, 2.8)),  # hull to the wing-wall tops
+        box((hl, -3.2, 0.8), (hl + 1.1, 3.2, 3.6)),  # bow ramp, raised
+        box((-18.2, -4.3, 2.8), (-11.8, -0.9, 6.5)),  # pilothouse, aft starboard
+        box((-15.15, -2.75, 6.5), (-14.85, -2.45, 12.0)),  # mast
+    ]
+    return combine(parts)
+
+
 def box_hull(length=None, beam=None, draught=None, gm=None):
     """The box hull of earlier shipsim versions, kept as a named test hull: the hull box from keel to 2.8 m over
-    the waterline length, a raised ramp box, the pilothouse and the mast (:func:`shipsim.ship.hull.landing_craft_hull`
+    the waterline length, a raised ramp box, the pilothouse and the mast (:func:`landing_craft_hull`
     with LOA = length + 2 m), floating free at its draught (mass rho V, Cb = 1), G from GM (default 3.0 m, the
     old assumption), radii 0.40 B, 0.25 L, 0.25 L. Its closed-form particulars stay the old LCU_1610 set (L 39 m,
     B 8.8 m, T 1.9 m, Cb 0.57, GM 3.0 m) when no dimension is changed, so that ``ship.hull: box`` reproduces the
@@ -540,7 +553,6 @@ def box_hull(length=None, beam=None, draught=None, gm=None):
     import dataclasses
 
     from ..motion.rao import LCU_1610
-    from .hull import landing_craft_hull
     from .hydrostatics import DEFAULT_RADII, hydrostatics
     from .scatterers import landing_craft_scatterers
 

@@ -76,7 +76,7 @@ def worker(opts_json, out_path, duration):
 def bench_accuracy(args):
     duration = 0.4 if getattr(args, "quick", False) else 10.0  # quick: a smoke run of every method (tests)
     tmp = Path(tempfile.mkdtemp(prefix="shipsim_acc_"))
-    from shipsim.studies.bench import steps
+    from shipsim.studies.progress import steps
 
     done = {}
     bar = steps(len(METHODS), "bench accuracy (methods)")

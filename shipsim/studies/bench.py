@@ -28,6 +28,7 @@ import numpy as np
 
 from shipsim.errors import human_duration
 from shipsim.resources import example_path
+from shipsim.studies.progress import steps
 
 #: about how long each benchmark takes on the development machine (2 cores, idle) [s], (full, --quick), from the
 #: runs in docs/benchmarks.md; said before a benchmark starts (under load expect up to 3x), the progress bars'
@@ -42,26 +43,6 @@ def expected_s(which, quick=False):
     """About how long ``shipsim bench WHICH`` takes here [s] (:data:`EXPECTED_S`; ``all``: the sum)."""
     names = ALL if which == "all" else (which,)
     return float(sum(EXPECTED_S[n][1 if quick else 0] for n in names))
-
-
-def steps(total, label):
-    """A progress bar with ETA on stderr (tqdm) over ``total`` steps of a long benchmark, when stderr is a
-    terminal; else a silent stand-in with the same ``update``/``close``."""
-    import sys
-
-    if sys.stderr.isatty():
-        from tqdm import tqdm
-
-        return tqdm(total=total, desc=label, file=sys.stderr, dynamic_ncols=True)
-
-    class _Quiet:
-        def update(self, n=1):
-            pass
-
-        def close(self):
-            pass
-
-    return _Quiet()
 
 
 def _best(fn, repeat=3):
