@@ -309,3 +309,28 @@ def test_a_broken_plug_in_is_one_line(tmp_path, monkeypatch):
     finally:
         monkeypatch.undo()
         registry.refresh()
+
+
+def test_a_backend_s_modules_are_found_without_importing_them(tmp_path, monkeypatch):
+    """Backend.available() looks for ``requires`` (dotted names) on the import path without running any of
+    their packages (find_spec of "sionna.rt" imports sionna: about 2 s for ``shipsim backends``)."""
+    from shipsim.backends.base import Backend, module_found
+
+    pkg = tmp_path / "heavy_pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("raise RuntimeError('heavy_pkg was imported')\n")
+    (pkg / "sub" / "__init__.py").write_text("raise RuntimeError('heavy_pkg.sub was imported')\n")
+    (pkg / "sub" / "leaf.py").write_text("")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert module_found("heavy_pkg") and module_found("heavy_pkg.sub") and module_found("heavy_pkg.sub.leaf")
+    assert not module_found("heavy_pkg.missing") and not module_found("heavy_pkg.sub.leaf.deeper")
+    assert not module_found("no_such_package_here.sub")
+    assert "heavy_pkg" not in sys.modules and "heavy_pkg.sub" not in sys.modules
+
+    class Needs(Backend):
+        name = "needs_heavy"
+        requires = ("heavy_pkg.sub.leaf", "heavy_pkg.other")
+
+    ok, why = Needs.available()
+    assert not ok and why == "needs the module 'heavy_pkg.other'"
+    assert "heavy_pkg" not in sys.modules

@@ -207,14 +207,8 @@ class Backend:
     def available(cls):
         """(True, '') when every module of ``requires`` can be imported here, else (False, why) -- found without
         importing them."""
-        import importlib.util
-
         for mod in cls.requires:
-            try:
-                found = importlib.util.find_spec(mod) is not None
-            except (ImportError, ValueError):
-                found = False
-            if not found:
+            if not module_found(mod):
                 return False, f"needs the module {mod!r}"
         return True, ""
 
@@ -233,6 +227,28 @@ class Backend:
         """``callback(pulses)``: report pulses done within a block (only a backend with
         ``progress_within_blocks``). No-op."""
         return None
+
+
+def module_found(name):
+    """Whether the module ``name`` (dotted: ``"sionna.rt"``) can be imported here, found on the import path
+    without importing it or its packages (``importlib.util.find_spec`` of a dotted name imports the packages
+    above it: Sionna's took about 2 s)."""
+    import importlib.machinery
+    import importlib.util
+    import sys
+
+    if name in sys.modules:
+        return sys.modules[name] is not None
+    first, *rest = name.split(".")
+    try:
+        spec = importlib.util.find_spec(first)
+    except (ImportError, ValueError):
+        return False
+    for part in rest:
+        if spec is None or not spec.submodule_search_locations:
+            return False
+        spec = importlib.machinery.PathFinder.find_spec(part, list(spec.submodule_search_locations))
+    return spec is not None
 
 
 def angular_velocity_of(block):
