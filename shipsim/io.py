@@ -11,6 +11,8 @@ them.
   figures and ``shipsim plot`` index it directly; :func:`open_result` is the same, and :func:`read_result`
   loads one into an xarray Dataset through it.
 * :func:`to_dataset` builds the xarray Dataset of a run in memory (the Python API; no file).
+* :func:`write_netcdf` writes any other NetCDF-4 file of named arrays (the ISAR file of ``shipsim isar``), atomically;
+  it and :class:`ResultWriter` store their arrays through the same :func:`put_arrays`.
 """
 
 from __future__ import annotations
@@ -77,8 +79,12 @@ def _stored(name, arr):
 
 def _json_finite(v):
     """``v`` with every non-finite float turned into None (strict JSON)."""
-    if isinstance(v, dict):
+    from collections.abc import Mapping
+
+    if isinstance(v, Mapping):
         return {k: _json_finite(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_json_finite(x) for x in v]
     if isinstance(v, float) and not math.isfinite(v):
         return None
     return v
@@ -86,25 +92,25 @@ def _json_finite(v):
 
 def result_attrs(result):
     """Global attributes of a result file: title, software, seed, backend, the resolved config (JSON), radar."""
-    p = result.plan
+    plan = result.plan
     return {
-        "title": f"shipsim run {p.name}",
+        "title": f"shipsim run {plan.name}",
         "software": f"shipsim {__version__}",
         "conventions_doc": "docs/conventions.md",
-        "seed": int(p.seed),
-        "backend": p.backend.name,
-        "resolved_config_json": p.provenance,
+        "seed": int(plan.seed),
+        "backend": plan.backend.name,
+        "resolved_config_json": plan.provenance,
         "snr_reference_db": result.info["snr_reference_db"],
         "carrier_hz": result.radar.carrier, "prf_hz": result.radar.prf, "wavelength_m": result.radar.wavelength,
-        "motion_compensated": int(p.switches.motion_compensation),
-        "ship_speed_m_s": float(p.motion.speed), "encounter_angle_rad": float(p.motion.chi),
-        "course_rad": float(p.course),
+        "motion_compensated": int(plan.switches.motion_compensation),
+        "ship_speed_m_s": float(plan.motion.speed), "encounter_angle_rad": float(plan.motion.chi),
+        "course_rad": float(plan.course),
         "aliasing_warnings": json.dumps(result.info["aliasing"]),
         # the spectrogram's window (chosen by the rule of processing.spectrogram_length: auto, or as given)
-        "spectrogram_window_pulses": int(p.stft.length), "spectrogram_nfft": int(p.stft.nfft),
-        "spectrogram_hop_pulses": int(p.stft.hop), "spectrogram_window_s": float(p.stft.length / p.radar.prf),
-        "spectrogram_window_auto": int(p.stft.auto),
-        **({"spectrogram_window_rule_json": json.dumps(_json_finite(p.stft.rule), sort_keys=True)} if p.stft.rule
+        "spectrogram_window_pulses": int(plan.stft.length), "spectrogram_nfft": int(plan.stft.nfft),
+        "spectrogram_hop_pulses": int(plan.stft.hop), "spectrogram_window_s": float(plan.stft.length / plan.radar.prf),
+        "spectrogram_window_auto": int(plan.stft.auto),
+        **({"spectrogram_window_rule_json": json.dumps(_json_finite(plan.stft.rule), sort_keys=True)} if plan.stft.rule
            else {}),
         # sea clutter of the ship's cell (sigma0, area, SCR, CNR), only with sea.clutter on
         **({"clutter_json": json.dumps(result.info["clutter"], sort_keys=True)} if "clutter" in result.info else {}),
@@ -120,7 +126,7 @@ def _coords(result):
             "scatterer": np.arange(len(result.scatterers))}
     if cases[0].rd is not None:
         dims["rd_doppler"] = cases[0].rd[0]
-    if getattr(cases[0], "isar", None) is not None:  # the ISAR product's axes
+    if cases[0].isar is not None:  # the ISAR product's axes
         from .isar.product import result_arrays
 
         dims.update(result_arrays([c.isar for c in cases], result.radar.wavelength)[0])
@@ -145,7 +151,7 @@ def _products(result):
     }
     if cases[0].rd is not None:
         data["range_doppler"] = np.stack([c.rd[1] for c in cases])
-    if getattr(cases[0], "isar", None) is not None:  # ISAR images and their truth
+    if cases[0].isar is not None:  # ISAR images and their truth
         from .isar.product import result_arrays
 
         data.update(result_arrays([c.isar for c in cases], result.radar.wavelength)[1])
@@ -281,34 +287,16 @@ class ResultWriter:
 
     def finish(self, result):
         """Write the products, coordinates and attributes of ``result``, close, and move the file in place."""
-        import h5py
-
         self._drain(0)
         self._close_pool()
         f = self.f
         dims, aux = _coords(result)
+        coords = {name: ((name,), val, variable_attrs(name)) for name, val in dims.items()}
+        coords.update({name: ((dim,), val, variable_attrs(name)) for name, (dim, val) in aux.items()})
+        data = {name: (VARIABLES[name][0], _stored(name, arr), variable_attrs(name))
+                for name, arr in _products(result).items()}
         with _deferred_sigint():
-            for name, val in dims.items():
-                if name not in f.dimensions:
-                    f.dimensions[name] = len(val)
-            for name, val in list(dims.items()) + [(k, v[1]) for k, v in aux.items()]:
-                dim = (name,) if name in dims else (aux[name][0],)
-                val = np.asarray(val)
-                dt = h5py.string_dtype() if val.dtype == object else val.dtype
-                v = f.create_variable(name, dim, dt)
-                v[:] = val
-                if name in VARIABLES:
-                    v.attrs.update({"units": VARIABLES[name][1], "long_name": VARIABLES[name][2]})
-            for name, arr in _products(result).items():
-                vdims, units, long = VARIABLES[name]
-                arr = _stored(name, arr)
-                text = arr.dtype == object or arr.dtype.kind == "U"  # strings (isar_omega_eff_data_reason)
-                big = arr.size > 1024 and not text
-                v = f.create_variable(name, vdims, h5py.string_dtype() if text else arr.dtype,
-                                      compression="gzip" if big else None, compression_opts=1 if big else None,
-                                      shuffle=big)
-                v[...] = arr.astype(object) if text else arr
-                v.attrs.update({"units": units, "long_name": long})
+            put_arrays(f, coords, data)
             f.attrs.update(result_attrs(result))
             f.attrs["coordinates"] = " ".join(aux)  # auxiliary coordinates, as xarray writes them
             f.close()
@@ -448,6 +436,81 @@ def atomic_write(path, writer, overwrite=False):
     return path
 
 
+def variable_attrs(name):
+    """The ``units`` and ``long_name`` attributes of variable ``name`` (from :data:`VARIABLES`); {} for a name
+    it does not define."""
+    if name not in VARIABLES:
+        return {}
+    return {"units": VARIABLES[name][1], "long_name": VARIABLES[name][2]}
+
+
+#: data variables of more elements than this are stored compressed (gzip level 1 with shuffle); smaller ones, text
+#: and every coordinate are stored as they are
+COMPRESS_ABOVE = 1024
+
+
+def _is_text(values):
+    return values.dtype == object or values.dtype.kind == "U"
+
+
+def _put_variable(f, name, dims, values, attrs, compress):
+    """Create variable ``name`` over ``dims`` in the open h5netcdf file ``f`` and store ``values`` (text, numpy
+    object or unicode strings: as variable-length UTF-8 strings; numbers: in their own dtype, gzip-compressed when
+    ``compress`` and over :data:`COMPRESS_ABOVE` elements), with attributes ``attrs``."""
+    import h5py
+
+    values = np.asarray(values)
+    text = _is_text(values)
+    big = compress and values.size > COMPRESS_ABOVE and not text
+    v = f.create_variable(name, tuple(dims), h5py.string_dtype() if text else values.dtype,
+                          compression="gzip" if big else None, compression_opts=1 if big else None, shuffle=big)
+    v[...] = values.astype(object) if text else values
+    if attrs:
+        v.attrs.update(attrs)
+    return v
+
+
+def put_arrays(f, coords, data):
+    """Store named arrays in the open, writable h5netcdf file ``f``: ``coords`` and ``data`` map name ->
+    (dims, values, attrs): ``dims`` a tuple of dimension names, one per axis of ``values``, ``attrs`` a dict of the
+    variable's attributes. The dimensions ``f`` lacks are created first, in the order they first appear (coordinates
+    first), sized by the arrays; a dimension's size must agree everywhere (ValueError). Then the coordinates (a
+    variable named as its one dimension is that dimension's coordinate), stored uncompressed, then the data
+    variables (compressed when large: :func:`_put_variable`). Text (object or unicode arrays) is stored as
+    variable-length strings."""
+    items = [(name, spec, False) for name, spec in coords.items()] + [(name, spec, True) for name, spec in data.items()]
+    sizes = {}
+    for name, (dims, values, _), _ in items:
+        shape = np.shape(values)
+        if len(dims) != len(shape):
+            raise ValueError(f"{name}: {len(shape)}-d array over {len(dims)} dimensions {tuple(dims)}")
+        for d, n in zip(dims, shape):
+            have = sizes.setdefault(d, f.dimensions[d].size if d in f.dimensions else n)
+            if have != n:
+                raise ValueError(f"{name}: dimension {d} of size {n}, but {have} elsewhere")
+    for d, n in sizes.items():
+        if d not in f.dimensions:
+            f.dimensions[d] = n
+    for name, (dims, values, attrs), compress in items:
+        _put_variable(f, name, dims, values, attrs, compress)
+
+
+def write_netcdf(path, coords, data, attrs=None, overwrite=False):
+    """Write a NetCDF-4 file of named arrays at ``path``, atomically (:func:`atomic_write`'s rules: never over an
+    existing file unless ``overwrite``; a crash or Ctrl-C leaves nothing under the name). ``coords`` and ``data``:
+    name -> (dims, values, attrs), stored by :func:`put_arrays` (text as variable-length strings, large data
+    variables compressed); ``attrs``: the global attributes. Returns the path."""
+
+    def write(tmp):
+        import h5netcdf
+
+        with h5netcdf.File(tmp, "w") as f:
+            put_arrays(f, coords, data)
+            f.attrs.update(attrs or {})
+
+    return atomic_write(path, write, overwrite)
+
+
 def write_result(result, path, overwrite=False):
     """Write the result file of a run held in memory (a :class:`shipsim.scenario.RunResult` whose cases keep their
     echoes), through :class:`ResultWriter` block by block as ``shipsim run`` streams it: the same file, atomic,
@@ -456,7 +519,7 @@ def write_result(result, path, overwrite=False):
     if cases[0].echo is None or cases[0].doppler is None:
         raise ValueError("result: its echoes were streamed to a file; open that file with read_result")
     npulses = len(result.t)
-    block = int(getattr(result.plan, "block_pulses", 1000))
+    block = int(result.plan.block_pulses)
     raw = cases[0].raw
     with ResultWriter(path, overwrite) as w:
         w.define([c.name for c in cases], npulses, len(result.ranges), len(result.scatterers),

@@ -90,7 +90,7 @@ def length_from_extent(ext, aspect, beam=BEAM):
 def run(out, quick=False):
     """Run the study; write the figures and return the markdown section."""
     from shipsim.isar.extent import half_width, range_extent, range_profile, response_power
-    from shipsim.isar.plots import _draw_image
+    from shipsim.isar.plots import draw_image
     from shipsim.isar.product import result_arrays
     from shipsim.isar.truth import VIEW_TYPES
     from shipsim.pipeline import build
@@ -145,7 +145,7 @@ def run(out, quick=False):
     for i, (title, (coords, data)) in enumerate(panels):
         ax = fig.add_subplot(math.ceil(len(panels) / 4), 4, i + 1)
         axs.append(ax)
-        mesh = _draw_image(ax, data, coords, 0, 0, 35.0, labels=False)
+        mesh = draw_image(ax, data, coords, 0, 0, 35.0, labels=False)
         ax.set_title(title, fontsize=7)
         ax.tick_params(labelsize=6)
     if axs:  # one scale for every image: dB re its own peak, 35 dB shown

@@ -86,3 +86,43 @@ def test_streamed_file_equals_the_in_memory_file(tmp_path):
         for c in range(v.shape[0]):
             for s in range(0, v.shape[1], 1000):
                 assert v.id.read_direct_chunk((c, s, 0)) == ref.id.read_direct_chunk((c, s, 0))
+
+
+def test_write_netcdf_writes_named_arrays_atomically(tmp_path):
+    """io.write_netcdf, the one general NetCDF writer (the ISAR file's and, through put_arrays, the result
+    file's): dimensions in order of first appearance, sized by the arrays; text as variable-length strings; large
+    data variables compressed, coordinates and small ones not; dtypes kept; atomic_write's rules (refused over an
+    existing file without overwrite, no temporary left, replaced with it); a dimension of two sizes refused."""
+    import h5py
+    import pytest
+    import xarray as xr
+
+    from shipsim.errors import ShipsimError
+
+    coords = {"case": (("case",), np.asarray(["a", "b"], dtype=object), {"long_name": "case name"}),
+              "t": (("t",), np.arange(2000) / 10.0, io.variable_attrs("slow_time")),
+              "label": (("t",), np.asarray(["x"] * 2000), {})}
+    data = {"big": (("case", "t"), np.ones((2, 2000), np.float32), {"units": "W"}),
+            "small": (("case",), np.array([1, 2], np.int8), {}),
+            "why": (("case", "t"), np.full((2, 2000), "no", dtype=object), {"units": "1"})}
+    path = io.write_netcdf(tmp_path / "a.nc", coords, data, {"title": "test", "n": 3})
+    assert path == tmp_path / "a.nc" and not list(tmp_path.glob(".*.tmp"))
+    with h5py.File(path) as f:
+        assert f["big"].compression == "gzip" and f["big"].shuffle and f["big"].dtype == np.float32
+        assert f["t"].compression is None and f["small"].compression is None and f["small"].dtype == np.int8
+        assert h5py.check_string_dtype(f["why"].dtype) and h5py.check_string_dtype(f["label"].dtype)
+        assert f["why"].compression is None
+    with io.open_result(path) as view:
+        assert list(view.sizes.items()) == [("case", 2), ("t", 2000)]
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        ds = ds.load()
+    assert list(ds["case"].values) == ["a", "b"] and set(ds["why"].values.ravel()) == {"no"}
+    assert ds["t"].attrs["units"] == "s" and ds["big"].attrs["units"] == "W" and ds.attrs["title"] == "test"
+    np.testing.assert_array_equal(ds["t"].values, np.arange(2000) / 10.0)
+    with pytest.raises(ShipsimError, match="exists; pass --overwrite"):
+        io.write_netcdf(path, coords, data)
+    io.write_netcdf(path, {}, {"small": (("case",), np.array([7], np.int8), {})}, overwrite=True)
+    assert io.read_result(path)["small"].values.tolist() == [7]
+    with pytest.raises(ValueError, match="dimension case of size 3, but 2 elsewhere"):
+        io.write_netcdf(tmp_path / "b.nc", coords, {"bad": (("case",), np.zeros(3), {})})
+    assert not (tmp_path / "b.nc").exists() and not list(tmp_path.glob(".*.tmp"))

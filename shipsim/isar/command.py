@@ -28,36 +28,18 @@ def _isar_overrides(args):
 
 
 def write_isar_file(path, coords, data, attrs, case_names, scatterers, overwrite=False):
-    """Write the ISAR arrays (:func:`shipsim.isar.product.result_arrays`) to a NetCDF-4 file, atomically
-    (:func:`shipsim.io.atomic_write`), with the case and scatterer coordinates and ``attrs``."""
-    import h5py
-    import h5netcdf
+    """Write the ISAR arrays (:func:`shipsim.isar.product.result_arrays`: ``coords`` name -> values, ``data`` name
+    -> array) to a NetCDF-4 file at ``path``, atomically (:func:`shipsim.io.write_netcdf`: never over an existing
+    file unless ``overwrite``), with the ``case`` coordinate (``case_names``), the ``xyz`` labels and the
+    ``scatterer`` indices (0 .. ``scatterers`` - 1), units and long names from :data:`shipsim.io.VARIABLES`, and the
+    global attributes ``attrs``. Returns the path."""
+    from ..io import VARIABLES, variable_attrs, write_netcdf
 
-    from ..io import VARIABLES, atomic_write
-
-    def write(tmp):
-        with h5netcdf.File(tmp, "w") as f:
-            allc = {"case": np.asarray(case_names, dtype=object), "xyz": np.asarray(["x", "y", "z"], dtype=object),
-                    "scatterer": np.arange(scatterers), **coords}
-            f.dimensions = {k: len(v) for k, v in allc.items()}
-            for k, v in allc.items():
-                v = np.asarray(v)
-                var = f.create_variable(k, (k,), h5py.string_dtype() if v.dtype == object else v.dtype)
-                var[:] = v
-                if k in VARIABLES:
-                    var.attrs.update({"units": VARIABLES[k][1], "long_name": VARIABLES[k][2]})
-            for k, v in data.items():
-                dims, units, long = VARIABLES[k]
-                text = v.dtype == object or v.dtype.kind == "U"  # strings (the NaN reasons): variable length
-                big = v.size > 1024 and not text
-                var = f.create_variable(k, dims, h5py.string_dtype() if text else v.dtype,
-                                        compression="gzip" if big else None, compression_opts=1 if big else None,
-                                        shuffle=big)
-                var[...] = v.astype(object) if text else v
-                var.attrs.update({"units": units, "long_name": long})
-            f.attrs.update(attrs)
-
-    return atomic_write(path, write, overwrite)
+    axes = {"case": np.asarray(case_names, dtype=object), "xyz": np.asarray(["x", "y", "z"], dtype=object),
+            "scatterer": np.arange(scatterers), **coords}
+    coordinates = {name: ((name,), values, variable_attrs(name)) for name, values in axes.items()}
+    arrays = {name: (VARIABLES[name][0], values, variable_attrs(name)) for name, values in data.items()}
+    return write_netcdf(path, coordinates, arrays, attrs, overwrite)
 
 
 def from_scenario(args, cfg, out):
@@ -67,13 +49,13 @@ def from_scenario(args, cfg, out):
     from ..pipeline import build
     from ..pipeline.run import run
 
-    p = build.plan(build.with_isar(cfg, _isar_overrides(args)), to_file=True)
-    path = out / f"{p.name}.nc"
+    plan = build.plan(build.with_isar(cfg, _isar_overrides(args)), to_file=True)
+    path = out / f"{plan.name}.nc"
     io.check_writable(path, args.overwrite)
     out.mkdir(parents=True, exist_ok=True)
     with io.ResultWriter(path, overwrite=args.overwrite) as sink:
-        res = run(None, plan=p, sink=sink)
-    return p, [c.isar for c in res.cases], path, res
+        res = run(None, plan=plan, sink=sink)
+    return plan, [c.isar for c in res.cases], path, res
 
 
 def main(args):
@@ -133,10 +115,10 @@ def from_result(args, path, out):
             raise ShipsimError(f"{path}: holds no compressed echoes (echo_re, echo_im) to image")
         resolved = json.loads(view.attrs["resolved_config_json"])
         plan = build.plan(build.with_isar(config.validate(resolved), _isar_overrides(args)))
-        P, nb = view.sizes["slow_time"], view.sizes["range"]
-        if (P, nb) != (plan.num_pulses, plan.window.num_bins):
-            raise ShipsimError(f"{path}: its echoes are {P} pulses x {nb} bins, but its scenario now plans "
-                               f"{plan.num_pulses} x {plan.window.num_bins} (a different shipsim version?)")
+        num_pulses, num_bins = view.sizes["slow_time"], view.sizes["range"]
+        if (num_pulses, num_bins) != (plan.num_pulses, plan.window.num_bins):
+            raise ShipsimError(f"{path}: its echoes are {num_pulses} pulses x {num_bins} bins, but its scenario "
+                               f"now plans {plan.num_pulses} x {plan.window.num_bins} (a different shipsim version?)")
         gate = view["range_gate_offset"].values
         range0 = float(view["range"].values[0])
         mocomp = bool(int(view.attrs.get("motion_compensated", 0)))

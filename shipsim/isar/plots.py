@@ -37,7 +37,19 @@ def _db(power, dynamic_db):
     return 10 * np.log10(np.maximum(p, top * 10 ** (-dynamic_db / 10)) / top) if top > 0 else np.zeros_like(p)
 
 
-def _draw_image(ax, data, coords, c, w, dynamic_db=40.0, overlay=True, labels=True):
+def draw_image(ax, data, coords, c, w, dynamic_db=40.0, overlay=True, labels=True):
+    """Draw the ISAR image of window ``w`` of case index ``c`` on the matplotlib axes ``ax``; returns the
+    ``pcolormesh`` (for a colorbar).
+
+    ``data`` and ``coords``: the result-file arrays (:func:`shipsim.isar.product.result_arrays`, or the same names
+    read from a result file): ``data["isar_image"]`` power [W] [case, window, doppler D, range R],
+    ``data["isar_cross_range_scale"]`` [m/Hz] [case, window] (NaN: no rotation across the line of sight),
+    ``data["isar_scatterer_range"]`` and ``data["isar_scatterer_cross_range"]`` [m] [case, window, scatterer];
+    ``coords["isar_range"]`` [m] [R] (from the mean-track reference point) and ``coords["isar_doppler"]`` [Hz] [D].
+    Shown in dB re the image's peak, clipped ``dynamic_db`` [dB] below it; range across, cross-range [m] = Doppler
+    x the truth's scale up (Doppler [Hz] where the scale is NaN), the cross-range axis limited to +-1.3 x the
+    scatterers' predicted extent (at least +-5 m, within the image). ``overlay``: the scatterers' predicted
+    (range, cross-range) as red circles. ``labels``: the axis labels."""
     img = data["isar_image"][c, w]
     scale = data["isar_cross_range_scale"][c, w]
     rng = coords["isar_range"]
@@ -71,7 +83,7 @@ def image_figure(data, coords, c, w, case_name, path, overwrite=False, dynamic_d
 
     fig = new_figure((6.4, 5.0))
     ax = fig.add_subplot(1, 1, 1)
-    mesh = _draw_image(ax, data, coords, c, w, dynamic_db)
+    mesh = draw_image(ax, data, coords, c, w, dynamic_db)
     fig.colorbar(mesh, ax=ax, label="dB re the image's peak")
     view = VIEW_TYPES[int(data["isar_view"][c, w])]
     om, od = data["isar_omega_eff_truth"][c, w], data["isar_omega_eff_data"][c, w]
@@ -123,7 +135,7 @@ def sequence_figure(data, coords, c, case_name, path, overwrite=False, max_panel
     for i, w in enumerate(ws):
         ax = fig.add_subplot(rows, cols, i + 1)
         axs.append(ax)
-        mesh = _draw_image(ax, data, coords, c, w, dynamic_db, labels=False)
+        mesh = draw_image(ax, data, coords, c, w, dynamic_db, labels=False)
         ax.set_title(f"t = {data['isar_centre_time'][c, w]:.1f} s, {VIEW_TYPES[int(data['isar_view'][c, w])]}",
                      fontsize=8)
         ax.tick_params(labelsize=7)
