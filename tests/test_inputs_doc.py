@@ -27,7 +27,7 @@ def test_the_scatterer_examples_load_and_mean_the_same(tmp_path, lang):
     f = tmp_path / f"points.{lang}"
     f.write_text(_block(lang, 0))
     s = load_scatterers(f)
-    assert s.labels == ["bow", "mast_top", "side_plate"]
+    assert s.labels == ("bow", "mast_top", "side_plate")
     np.testing.assert_array_equal(s.positions, [[12.0, 0.0, 1.5], [-3.0, 0.0, 9.0], [-6.0, -2.5, 3.0]])
     np.testing.assert_array_equal(s.rcs, [5.0, 1.0, 40.0])
     # the lobed plate: sigma = rcs cos^p(theta) monostatic, theta from its axis (-y, starboard); 0 behind it

@@ -234,7 +234,7 @@ def _context(backend, reflect):
     scat = ScattererSet(np.array([[0.0, 0.0, 3.0]]), np.array([1.0]))
     from shipsim.pipeline.build import build_sea_surface
 
-    return BackendContext(radar, scat, build_sea_surface(cfg.sea, radar.carrier), options=cfg.sionna), radar
+    return BackendContext(radar=radar, scatterers=scat, sea=build_sea_surface(cfg.sea, radar.carrier), options=cfg.sionna), radar
 
 
 def _available(name):

@@ -210,7 +210,7 @@ def _context(tmp_path, mesh, reflect=False, eps=None, height=20.0, pol="V", **op
     if eps is not None:
         sea = SeaSurface(reflect=reflect, permittivity=eps, polarization=pol)
     scat = ScattererSet(np.array([[0.0, 0.0, 1.0], [5.0, 0.0, 1.0]]), np.array([1.0, 1.0]))
-    return BackendContext(radar, scat, sea, hull_mesh=str(path), options=cfg.po), radar
+    return BackendContext(radar=radar, scatterers=scat, sea=sea, hull_mesh=str(path), options=cfg.po), radar
 
 
 def _block(ref, R=None, n=1, scat=None, vref=None, w=None):

@@ -174,8 +174,8 @@ def _backend(tmp_path, mesh, name, **po_opts):
                            "radar": {"bandwidth_hz": 1e9, "sampling_rate_hz": 1.2e9, "pulse_width_s": 0.2e-6},
                            "po": po_opts})
     radar = build_radar(cfg.radar)
-    ctx = BackendContext(radar, ScattererSet(np.array([[0.0, 0.0, 1.0]]), np.array([1.0])),
-                         build_sea_surface(cfg.sea, radar.carrier), hull_mesh=str(path), options=cfg.po)
+    ctx = BackendContext(radar=radar, scatterers=ScattererSet(np.array([[0.0, 0.0, 1.0]]), np.array([1.0])),
+                         sea=build_sea_surface(cfg.sea, radar.carrier), hull_mesh=str(path), options=cfg.po)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # an open mesh (one plate): a notice
         return PoBackend(ctx), radar

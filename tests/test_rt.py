@@ -44,7 +44,7 @@ class _Setup:
         self.plan = plan(cfg)
         self.radar = self.plan.radar
         self.scat = scat if scat is not None else self.plan.scatterers
-        self.ctx = BackendContext(self.radar, self.scat, self.plan.sea, None, None, cfg.sionna)
+        self.ctx = BackendContext(radar=self.radar, scatterers=self.scat, sea=self.plan.sea, options=cfg.sionna)
 
     def paths(self, be, t, pos, vel, ref, R):
         b = PoseBlock(t, pos, vel, ref, np.zeros_like(ref), R)
@@ -253,7 +253,7 @@ def test_wall_paths_found_with_image_theory_lengths_and_fresnel_gains(tmp_path, 
                            "sionna": {"retrace": "every"}, "ship": {"hull": "box"}})
     base = plan(cfg).scatterers.subset(np.arange(0, 100, 5))
     su = _Setup(cfg, base)
-    su.ctx = BackendContext(su.radar, su.scat, su.plan.sea, str(xml), None, cfg.sionna)
+    su.ctx = BackendContext(radar=su.radar, scatterers=su.scat, sea=su.plan.sea, scene=str(xml), options=cfg.sionna)
     be = SionnaBackend(su.ctx)
     assert be._state.extra == ["wall"] and be._state.max_depth == 3
     t, pos, vel, ref, R = _poses(su.scat, 3, seed=2, heave=0.5)
@@ -301,7 +301,7 @@ def test_wall_hides_the_sea_legs_it_crosses(tmp_path):
     cfg = config.validate({"backend": "sionna", "scene": str(xml), "sea": {"reflect": True},
                            "sionna": {"retrace": "every"}, "ship": {"hull": "box"}})  # isotropic points
     su = _Setup(cfg, plan(cfg).scatterers.subset(np.arange(0, 100, 3)))
-    su.ctx = BackendContext(su.radar, su.scat, su.plan.sea, str(xml), None, cfg.sionna)
+    su.ctx = BackendContext(radar=su.radar, scatterers=su.scat, sea=su.plan.sea, scene=str(xml), options=cfg.sionna)
     be = SionnaBackend(su.ctx)
     t, pos, vel, ref, R = _poses(su.scat, 2, seed=1, heave=0.5)
     pt = su.paths(be, t, pos, vel, ref, R)

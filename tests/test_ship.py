@@ -23,7 +23,7 @@ def test_yaml_and_csv(tmp_path):
     y.write_text("scatterers:\n  - {x_m: 1, y_m: 2, z_m: 3, rcs_m2: 4, label: mast}\n  - {x_m: 0, y_m: 0, z_m: 1, rcs_m2: 1}\n")
     s = load_scatterers(y)
     np.testing.assert_array_equal(s.positions[0], [1, 2, 3])
-    assert s.labels == ["mast", "point"]
+    assert s.labels == ("mast", "point")
     c = tmp_path / "s.csv"
     c.write_text("x_m,y_m,z_m,rcs_m2,label\n1,2,3,4,a\n")
     assert load_scatterers(c).rcs[0] == 4

@@ -47,8 +47,9 @@ def _scenario_models():
 @pytest.mark.filterwarnings("ignore")
 def test_no_module_but_the_builders_reads_a_scenario(tmp_path, monkeypatch):
     """Every attribute read of a Scenario (or one of its sections) while shipsim runs a scenario end to end from
-    the command line (plan, simulate, process, the result file, the figures, validate, and a sweep's shape
-    checks) comes from config or the build stage. Recorded by wrapping the models' attribute access."""
+    the command line (plan, simulate, process, the result file, the figures, validate, the ship's particulars,
+    and a sweep's shape checks) comes from config or the build stage (a sweep's run: tests/test_sweep.py).
+    Recorded by wrapping the models' attribute access."""
     readers = {}
 
     def wrap(cls):
@@ -76,12 +77,50 @@ def test_no_module_but_the_builders_reads_a_scenario(tmp_path, monkeypatch):
     assert main(["validate", str(y)]) == 0
     assert main(["run", str(y), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     assert main(["plot", str(tmp_path / "out" / "s.nc"), "--out", str(tmp_path / "plot")]) == 0
+    assert main(["ship", str(y)]) == 0
     from shipsim.sweep import spec
 
     sw = spec.validate({"base": {"duration_s": 0.5, "outputs": {"figures": False}},
                         "grid": {"sea.heading_deg": [0, 90]}, "products": ["metrics", "spectrogram"]})
     assert sw is not None
     assert readers == {}, readers
+
+
+def _check_frozen_and_typed(plan):
+    """Every dataclass of shipsim reachable from ``plan`` (fields, tuples and mappings of them) is frozen with
+    no untyped field (Any, object, a bare dict or list); its arrays are read-only and it holds no dict or list."""
+    from collections.abc import Mapping
+
+    todo, seen, checked = [(plan, "plan")], set(), set()
+    while todo:
+        obj, where = todo.pop()
+        if id(obj) in seen:
+            continue
+        seen.add(id(obj))
+        if isinstance(obj, np.ndarray):
+            assert not obj.flags.writeable, where
+            continue
+        if isinstance(obj, (dict, list)):
+            pytest.fail(f"{where}: a mutable {type(obj).__name__}")
+        if isinstance(obj, Mapping):
+            todo += [(v, f"{where}[{k!r}]") for k, v in obj.items()]
+            continue
+        if isinstance(obj, tuple):
+            todo += [(v, f"{where}[{i}]") for i, v in enumerate(obj)]
+            continue
+        if not (dataclasses.is_dataclass(obj) and not isinstance(obj, type)
+                and type(obj).__module__.startswith("shipsim")):
+            continue
+        checked.add(type(obj).__name__)
+        assert type(obj).__dataclass_params__.frozen, (where, type(obj))
+        for f in dataclasses.fields(obj):
+            assert str(f.type) not in ("object", "Any", "dict", "list", "tuple") and f.type not in (object, dict, list), (
+                where, f.name, f.type)
+            assert "Any" not in str(f.type), (where, f.name, f.type)
+            todo.append((getattr(obj, f.name), f"{where}.{f.name}"))
+    # the walk reached the physics objects the plan carries, not only the plan's own classes
+    assert {"Plan", "BackendContext", "ScattererSet", "Radar", "ShipTrack", "Estimates"} <= checked, checked
+    return checked
 
 
 def test_the_plan_is_typed_frozen_and_si():
@@ -92,20 +131,9 @@ def test_the_plan_is_typed_frozen_and_si():
     cfg = config.load(resources.scenario_path("paper_sea_state_4")).override({"duration_s": 1.0})
     p = build.plan(cfg)
     assert isinstance(p, Plan)
-    todo, seen = [p], set()
-    while todo:
-        obj = todo.pop()
-        if id(obj) in seen:
-            continue
-        seen.add(id(obj))
-        assert type(obj).__dataclass_params__.frozen, type(obj)
-        for f in dataclasses.fields(obj):
-            assert f.type not in ("object", "Any", object), (type(obj).__name__, f.name)
-            v = getattr(obj, f.name)
-            if isinstance(v, np.ndarray):
-                assert not v.flags.writeable, (type(obj).__name__, f.name)
-            if dataclasses.is_dataclass(v) and type(v).__module__ == "shipsim.pipeline.plan":
-                todo.append(v)
+    _check_frozen_and_typed(p)
+    _check_frozen_and_typed(build.plan(config.load(resources.scenario_path("paper_sea_state_4_clutter")).override(
+        {"duration_s": 1.0})))  # with clutter cells
     with pytest.raises(dataclasses.FrozenInstanceError):
         p.seed = 3
     assert p.motion.chi == pytest.approx(np.radians(cfg.sea.heading_deg), abs=0)
@@ -198,15 +226,16 @@ def test_no_import_circle_in_the_package():
 
 
 def test_layers_point_one_way():
-    """rt (the Mitsuba/Dr.Jit runtime) sits below backends; the physics stages never import the pipeline, the
-    command line, the figures or the sweep."""
+    """rt (the Mitsuba/Dr.Jit runtime) sits below backends; the physics stages and the backends never import the
+    pipeline, the command line, the figures or the sweep."""
     g = _imports()
     for m, ts in g.items():
         if m.startswith("shipsim.rt"):
             assert not any(t.startswith("shipsim.backends") for t in ts), (m, ts)
         if m.endswith(".__main__"):  # a command-line entry point of its own
             continue
-        if m.split(".")[1:2] and m.split(".")[1] in ("sea", "motion", "ship", "radar", "clutter", "em", "rt"):
+        if m.split(".")[1:2] and m.split(".")[1] in ("sea", "motion", "ship", "radar", "clutter", "em", "rt",
+                                                             "backends"):
             bad = {t for t in ts if t.count(".") >= 1 and t.split(".")[1] in ("pipeline", "cli", "plotting", "sweep",
                                                                           "scenario")}
             assert not bad, (m, bad)

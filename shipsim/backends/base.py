@@ -23,9 +23,22 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, ClassVar, Mapping, Optional
+from typing import TYPE_CHECKING, ClassVar, Mapping, Optional
 
 import numpy as np
+
+if TYPE_CHECKING:  # annotations only (import shipsim stays light)
+    from pydantic import BaseModel
+
+    from ..clutter.spectrum import WaveField
+    from ..motion.rao import ShipParticulars
+    from ..radar.radar import Radar
+    from ..ship.scatterers import ScattererSet
+
+
+#: pulses per block of path computation and echo synthesis, the most a :class:`PoseBlock` holds (a fixed property
+#: of the run: results do not depend on the number of threads; the plan's ``block_pulses``)
+BLOCK_PULSES = 1000
 
 
 @dataclass(frozen=True)
@@ -56,6 +69,15 @@ class SeaSurface:
         """Mirror image of ``point`` [..., 3] [m] in the sea plane z = 0."""
         return np.asarray(point, float) * np.array([1.0, 1.0, -1.0])
 
+    def permittivity_at(self, frequency):
+        """Complex relative permittivity of this sea at ``frequency`` [Hz] (another carrier than the run's): the
+        config's explicit permittivity and conductivity, or ITU-R P.527 sea water of its temperature and salinity
+        (:func:`shipsim.sea.water.sea_permittivity`, the one rule)."""
+        from ..sea.water import sea_permittivity
+
+        return sea_permittivity(float(frequency), self.permittivity_real if self.explicit else None,
+                                self.conductivity_s_m, self.temperature_c, self.salinity_psu)
+
     @staticmethod
     def specular_point(a, b):
         """The specular point [..., 3] [m] on the sea plane z = 0 of the flat-sea path between ``a`` [..., 3] [m]
@@ -69,20 +91,21 @@ class SeaSurface:
         return b + (SeaSurface.image(a) - b) * f[..., None]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class BackendContext:
-    """Everything a backend is built from. ``radar``: :class:`shipsim.radar.radar.Radar`; ``scatterers``:
-    :class:`shipsim.ship.scatterers.ScattererSet` (body frame); ``sea``: :class:`SeaSurface`; ``scene``: Mitsuba
-    XML scene path or None; ``hull_mesh``: hull mesh path or None; ``options``: the backend's own typed options
-    (e.g. :class:`shipsim.config.Sionna`) or None; ``particulars``: ship particulars."""
+    """Everything a backend is built from (keyword-built, frozen). ``radar``: :class:`shipsim.radar.radar.Radar`;
+    ``scatterers``: :class:`shipsim.ship.scatterers.ScattererSet` (body frame, read-only); ``sea``:
+    :class:`SeaSurface`; ``scene``: Mitsuba XML scene path or None; ``hull_mesh``: hull mesh path or None;
+    ``options``: the backend's own typed options (its ``options_model``, a frozen pydantic model, e.g.
+    :class:`shipsim.config.Sionna`) or None; ``particulars``: ship particulars or None."""
 
-    radar: Any
-    scatterers: Any
+    radar: "Radar"
+    scatterers: "ScattererSet"
     sea: SeaSurface = field(default_factory=SeaSurface)
     scene: Optional[str] = None
     hull_mesh: Optional[str] = None
-    options: Any = None
-    particulars: Any = None
+    options: Optional["BaseModel"] = None
+    particulars: Optional["ShipParticulars"] = None
 
 
 @dataclass(frozen=True)
@@ -109,7 +132,7 @@ class PoseBlock:
     waterline_sigma: float = 0.0
     #: the sea surface of the block (:class:`WaveSurface`: elevation at any earth points at the block's times), None
     #: in a still sea; a mesh backend clips its facets at it
-    sea_surface: Any = None
+    sea_surface: Optional["WaveSurface"] = None
 
     @property
     def num_pulses(self):
@@ -139,7 +162,7 @@ class WaveSurface:
     own wave components), ``t`` [s] [P] the block's pulse times, ``sigma`` [m] the water line's spread
     (:func:`waterline_factor`)."""
 
-    waves: Any
+    waves: "WaveField"
     t: np.ndarray
     sigma: float
 

@@ -413,7 +413,7 @@ class PoBackend(Backend):
         :data:`PO_SECONDS_PER_FACET_PULSE` per facet and pulse) is in the message."""
         from ..em.po import subdivided_count
         from ..errors import ConfigError
-        from ..pipeline.plan import BLOCK_PULSES
+        from .base import BLOCK_PULSES
         from ..ship.mesh import mesh_counts
 
         o = context.options if context.options is not None else PoOptions()

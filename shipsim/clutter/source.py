@@ -17,7 +17,8 @@ filter. Every case of a run sees the same clutter (one sea): the source restarts
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -28,7 +29,7 @@ from .reflectivity import check_validity, sigma0
 from .spectrum import WaveField, bragg_frequency, bragg_weights
 
 
-@dataclass
+@dataclass(frozen=True)
 class ClutterCells:
     """Patches of the run, absolute index a = a0 .. a0 + n - 1 (bin k of block b is a = shift[b] + k):
     ``ranges`` [m], ``psi`` grazing [rad] (0 where no sea is at the bin's range), ``sigma0`` [-], ``area`` sea
@@ -36,6 +37,7 @@ class ClutterCells:
     compressed range cell's intensity (what the user sees). ``summary``: scalars of the ship's cell (sigma0_db,
     grazing_deg, cell_area_m2 (noise-equivalent compressed cell), clutter_rcs_m2, nu, scr_reference_db,
     scr_ship_db, cnr_db, bragg_hz)."""
+    # frozen, arrays read-only (the plan carries the cells; :func:`shipsim.frozen.freeze`)
 
     model: str
     a0: int
@@ -47,8 +49,14 @@ class ClutterCells:
     nu: np.ndarray
     pad: int
     response: np.ndarray
-    summary: dict = field(default_factory=dict)
-    options: dict = field(default_factory=dict)
+    summary: Mapping = field(default_factory=dict)
+    options: Mapping = field(default_factory=dict)
+
+    def __post_init__(self):
+        from ..frozen import freeze
+
+        for f in fields(self):
+            object.__setattr__(self, f.name, freeze(getattr(self, f.name)))
 
     def span(self, shift, nb, pad):
         """Slice of the patch arrays for a block gated at ``shift`` with ``nb`` bins and ``pad`` bins each side
@@ -130,13 +138,12 @@ def build_cells(inputs, radar, window, track, scatterers, hs, sea_state):
         nu = tex.ward_shape(psi, area * np.sum(np.abs(resp) ** 2) / np.abs(resp[m]) ** 2, pol,
                             swell_angle=beta)
         nu = np.where(sea, nu, nu[k])  # no sea: any shape (zero power); the ship's keeps the tables few
-    cells = ClutterCells(inputs.model, a0, r, psi, s0, area, power, nu, pad, resp)
     eq = float(np.sum(np.abs(resp) ** 2) / np.abs(resp[m]) ** 2)  # noise-equivalent cell length in bins
     a_cell = float(area[k]) * eq
     rcs_c = float(s0[k]) * a_cell
     rcs = np.asarray(scatterers.rcs, float)
     p_c = float(power[k]) * float(np.sum(np.abs(resp) ** 2))
-    cells.summary = {
+    summary = {
         "clutter_model": inputs.model, "sigma0_db": 10 * math.log10(max(float(s0[k]), 1e-300)),
         "grazing_deg": math.degrees(float(psi[k])), "cell_area_m2": a_cell, "clutter_rcs_m2": rcs_c,
         "nu": float(nu[k]), "bragg_hz": float(bragg_frequency(lam, psi[k])),
@@ -144,10 +151,10 @@ def build_cells(inputs, radar, window, track, scatterers, hs, sea_state):
         "scr_ship_db": 10 * math.log10(float(rcs.sum()) / max(rcs_c, 1e-300)),
         "cnr_db": 10 * math.log10(max(p_c, 1e-300) / radar.noise_power),
         "sea_state": float(sea_state), "hs_m": float(hs)}
-    cells.options = {"r_ship": r_ship, "k_ship": k, "az": az, "earth": earth,
-                     "texture_time_s": inputs.texture_time_s, "texture_length_m": inputs.texture_length_m,
-                     "velocity_spread_m_s": inputs.velocity_spread_m_s, "course": inputs.course, "p0": p0}
-    return cells
+    options = {"r_ship": r_ship, "k_ship": k, "az": az, "earth": earth,
+               "texture_time_s": inputs.texture_time_s, "texture_length_m": inputs.texture_length_m,
+               "velocity_spread_m_s": inputs.velocity_spread_m_s, "course": inputs.course, "p0": p0}
+    return ClutterCells(inputs.model, a0, r, psi, s0, area, power, nu, pad, resp, summary, options)
 
 
 class ClutterSource:

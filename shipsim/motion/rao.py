@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+from collections.abc import Mapping
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -224,7 +225,7 @@ _AMP_COLS = ("amplitude_si", "amplitude_deg_per_m")
 _PHASE_COLS = {"phase_deg": math.pi / 180, "phase_rad": 1.0}
 
 
-@dataclass
+@dataclass(frozen=True)
 class TableRAO:
     """RAOs from a table, interpolated bilinearly in real and imaginary parts over (omega, heading).
 
@@ -236,14 +237,25 @@ class TableRAO:
     Optional speed dimension: ``speed`` [m/s] shape [Ns] ascending and ``values`` DOF -> complex [Ns, Nh, Nw];
     the RAO is then interpolated linearly in speed (held constant outside [speed[0], speed[-1]]). Without it
     (``speed`` None) the table holds one speed and the ``speed`` argument of the call is ignored.
+
+    Frozen, its arrays read-only copies (one table is shared by every plan of a process that loads it).
     """
 
     omega: np.ndarray
     heading: np.ndarray
-    values: dict
+    values: Mapping[str, np.ndarray]
     source: str = ""
-    dofs: tuple = field(default=DOFS)
+    dofs: tuple[str, ...] = field(default=DOFS)
     speed: np.ndarray | None = None
+
+    def __post_init__(self):
+        from ..frozen import FrozenMap, frozen_array
+
+        object.__setattr__(self, "omega", frozen_array(self.omega, float))
+        object.__setattr__(self, "heading", frozen_array(self.heading, float))
+        object.__setattr__(self, "values", FrozenMap(self.values))
+        if self.speed is not None:
+            object.__setattr__(self, "speed", frozen_array(self.speed, float))
 
     def _interp(self, vals, w, chi, static=0j):
         om = np.concatenate([[0.0], self.omega])

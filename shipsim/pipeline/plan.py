@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Callable, Optional, Union
+from typing import TYPE_CHECKING, Callable, Mapping, Optional, Union
 
 import numpy as np
 
+from ..backends.base import BLOCK_PULSES  # noqa: F401 - re-exported: the run's block size, the backend seam's
 from ..constants import C0
+from ..frozen import freeze, frozen_array
 
 if TYPE_CHECKING:  # the plan's types, imported for annotations only (import shipsim stays light)
     from ..backends.base import Backend, BackendContext, SeaSurface
@@ -27,9 +29,6 @@ if TYPE_CHECKING:  # the plan's types, imported for annotations only (import shi
     from ..ship.kinematics import ShipTrack
     from ..ship.scatterers import ScattererSet
 
-#: pulses per block of path computation and echo synthesis (a fixed property of the run: results do not depend on
-#: the number of threads)
-BLOCK_PULSES = 1000
 #: random streams of a run, spawned in this order from SeedSequence(seed)
 STREAMS = ("motion", "noise", "mesh", "clutter")
 
@@ -41,10 +40,7 @@ def streams(seed):
     return {name: np.random.Generator(np.random.PCG64(s)) for name, s in zip(STREAMS, ss.spawn(len(STREAMS)))}
 
 
-def _frozen(a, dtype=None):
-    a = np.array(a, dtype=dtype)
-    a.setflags(write=False)
-    return a
+_frozen = frozen_array
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -109,11 +105,12 @@ class StftGeometry:
     doppler: np.ndarray
     frames: np.ndarray
     auto: bool = False
-    rule: Optional[dict] = None
+    rule: Optional[Mapping] = None
 
     def __post_init__(self):
         object.__setattr__(self, "doppler", _frozen(self.doppler, float))
         object.__setattr__(self, "frames", _frozen(self.frames, float))
+        object.__setattr__(self, "rule", None if self.rule is None else freeze(self.rule))
 
     @property
     def cells(self):
@@ -139,7 +136,7 @@ class CaseSpec:
     """One case of the run: its ``name`` and the DOFs it enables (in :data:`shipsim.choices.DOFS` order)."""
 
     name: str
-    dofs: tuple
+    dofs: tuple[str, ...]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -229,8 +226,12 @@ class Estimates:
     """Work and memory of the run (docs/errors.md): bytes [B] and counts [-] by name, and the limits they were
     checked against."""
 
-    values: dict
-    limits: dict
+    values: Mapping[str, float]
+    limits: Mapping[str, float]
+
+    def __post_init__(self):
+        object.__setattr__(self, "values", freeze(self.values))
+        object.__setattr__(self, "limits", freeze(self.limits))
 
     def __getitem__(self, key):
         return self.values[key]
@@ -268,13 +269,13 @@ class Plan:
     window: RangeWindow
     reference: ReferenceTrack
     stft: StftGeometry
-    cases: tuple
+    cases: tuple[CaseSpec, ...]
     motion: MotionSpec
     products: Products
     switches: Switches
     backend: BackendSpec
     estimates: Estimates
-    notices: tuple = ()
+    notices: tuple[str, ...] = ()
     clutter: Optional["ClutterCells"] = None
     #: the ISAR product (:class:`IsarSpec`), None when the scenario does not ask for it
     isar: Optional[IsarSpec] = None

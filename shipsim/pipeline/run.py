@@ -10,12 +10,21 @@ from __future__ import annotations
 import time
 import warnings
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Callable, Optional
 
 import numpy as np
 
 from . import build as _build
 from .process import PRODUCTS, alias_message, reference_snr_db
 from .simulate import CaseMotion, simulate
+
+if TYPE_CHECKING:  # annotations only
+    from ..motion.synthesis import MotionModel, MotionSeries
+    from ..radar.processing import DopplerStats, Spectrogram
+    from ..radar.radar import Radar
+    from ..sea.spectra import WaveSpectrum
+    from ..ship.scatterers import ScattererSet
+    from .plan import Plan
 
 
 class AliasWarning(UserWarning):
@@ -39,7 +48,7 @@ class CaseResult:
     motion_rate: np.ndarray
     echo: np.ndarray
     doppler: np.ndarray
-    spectrogram: object
+    spectrogram: "Spectrogram"
     rd: tuple | None
     raw: np.ndarray | None
     metrics: dict
@@ -57,13 +66,13 @@ class CaseState:
     first coherent interval ``first_cpi`` [C, Nb], the running Doppler ``stats``
     (:class:`shipsim.radar.processing.DopplerStats`), and the ``products`` computed at the end."""
 
-    series: object
+    series: "MotionSeries"
     echo: np.ndarray | None
     doppler: np.ndarray | None
     raw: np.ndarray | None
     slow_time: np.ndarray | None
     first_cpi: np.ndarray
-    stats: object
+    stats: "DopplerStats"
     products: dict = field(default_factory=dict)
 
 
@@ -76,16 +85,16 @@ class RunResult:
     ``notices`` (one-line messages), ``paths_dropped`` (path columns culled before synthesis, counted per block
     and case), and for backends that keep statistics ``traced`` and ``backend_stats``."""
 
-    plan: object
+    plan: "Plan"
     t: np.ndarray
     ranges: np.ndarray
-    scatterers: object
-    radar: object
-    cases: list
+    scatterers: "ScattererSet"
+    radar: "Radar"
+    cases: list[CaseResult]
     info: dict = field(default_factory=dict)
-    model: object = None
-    spectrum: object = None
-    rao: object = None
+    model: Optional["MotionModel"] = None
+    spectrum: Optional["WaveSpectrum"] = None
+    rao: Optional[Callable] = None
 
     @property
     def resolved_config(self):
@@ -204,13 +213,15 @@ def execute(plan, progress=None, keep_raw=None, sink=None, t_start=None):
             warnings.warn(msg, AliasWarning, stacklevel=3)
             info["aliasing"].append(msg)
         s = st.series
-        cases.append(CaseResult(case.name, list(case.dofs), s.displacement, s.velocity, st.echo, st.doppler,
-                                st.products["spectrogram"], st.products["rd"], st.raw, met,
-                                getattr(s, "rows_synthesized", 0), st.products.get("isar")))
+        cases.append(CaseResult(name=case.name, dofs=list(case.dofs), motion=s.displacement, motion_rate=s.velocity,
+                                echo=st.echo, doppler=st.doppler, spectrogram=st.products["spectrogram"],
+                                rd=st.products["rd"], raw=st.raw, metrics=met, rows_synthesized=s.rows_synthesized,
+                                isar=st.products.get("isar")))
     if backend.stats:
         info["traced"] = int(backend.stats.get("solves", 0))
         info["backend_stats"] = dict(backend.stats)
-    res = RunResult(plan, plan.t, plan.window.ranges, plan.scatterers, plan.radar, cases, info, model, plan.spectrum, plan.rao)
+    res = RunResult(plan=plan, t=plan.t, ranges=plan.window.ranges, scatterers=plan.scatterers, radar=plan.radar,
+                    cases=cases, info=info, model=model, spectrum=plan.spectrum, rao=plan.rao)
     if sink is not None:
         sink.finish(res)
     timings["process"] = time.perf_counter() - c0

@@ -27,7 +27,7 @@ class Radar:
     sidelobe floor.
     """
 
-    position: tuple = (0.0, 0.0, 20.0)
+    position: tuple[float, float, float] = (0.0, 0.0, 20.0)
     carrier: float = 3.0e9
     bandwidth: float = 100.0e6
     prf: float = 500.0

@@ -41,7 +41,7 @@ class ShipTrack:
     """Mean track of the ship's reference point: start ``p0`` [m] (earth), course ``course`` [rad]
     (counter-clockwise from earth +x), speed ``speed`` [m/s]."""
 
-    p0: tuple
+    p0: tuple[float, float, float]
     course: float
     speed: float
 

@@ -55,7 +55,7 @@ MAX_POINT_RCS_M2 = 1.0e7
 MAX_POINT_OFFSET_M = 1.0e4
 
 
-@dataclass
+@dataclass(frozen=True)
 class ScattererSet:
     """Point scatterers. ``positions`` [m] shape [N, 3] in the body frame, ``rcs`` [m^2] shape [N],
     ``labels`` list of N feature names.
@@ -64,18 +64,22 @@ class ScattererSet:
     sigma = rcs (max(0, n.u_in) max(0, n.u_out))^(p/2), u_in/u_out the unit vectors from the point towards where
     its incident wave comes from and where its scattered wave goes (both the radar for a direct monostatic path:
     sigma = rcs cos^p theta). p = 0, or no normals, is isotropic.
+
+    Frozen, its arrays read-only copies (the plan carries one, and a stage cannot change what the next reads):
+    a changed set is a new one (``dataclasses.replace``).
     """
 
     positions: np.ndarray
     rcs: np.ndarray
-    labels: list = field(default_factory=list)
+    labels: tuple[str, ...] = ()
     source: str = ""
     normals: np.ndarray | None = None
     lobe_exponent: np.ndarray | None = None
 
     def __post_init__(self):
-        self.positions = np.asarray(self.positions, dtype=float).reshape(-1, 3)
-        self.rcs = np.asarray(self.rcs, dtype=float).reshape(-1)
+        set_ = object.__setattr__  # frozen: the checked, normalised values are set once, here
+        set_(self, "positions", np.array(self.positions, dtype=float).reshape(-1, 3))
+        set_(self, "rcs", np.array(self.rcs, dtype=float).reshape(-1))
         if self.rcs.size != self.positions.shape[0]:
             raise ConfigError(f"{self.source or 'scatterers'}: {self.positions.shape[0]} positions but "
                               f"{self.rcs.size} RCS values")
@@ -94,18 +98,21 @@ class ScattererSet:
         if far > MAX_POINT_OFFSET_M:
             raise ConfigError(f"{self.source or 'scatterers'}: positions must be within {MAX_POINT_OFFSET_M:g} m of "
                               f"the ship's reference point (body frame), got a coordinate {far!r}")
-        if not self.labels:
-            self.labels = ["point"] * self.rcs.size
+        set_(self, "labels", tuple(self.labels) if self.labels else ("point",) * self.rcs.size)
         if self.normals is not None:
             n = np.asarray(self.normals, dtype=float).reshape(-1, 3)
             norm = np.linalg.norm(n, axis=1)
             if n.shape[0] != self.rcs.size or np.any(~np.isfinite(norm)) or np.any(norm == 0):
                 raise ConfigError(f"{self.source or 'scatterers'}: normals must be {self.rcs.size} non-zero vectors")
-            self.normals = n / norm[:, None]
+            set_(self, "normals", n / norm[:, None])
             lobe = np.zeros(self.rcs.size) if self.lobe_exponent is None else np.asarray(self.lobe_exponent, float)
             if lobe.shape != (self.rcs.size,) or np.any(~np.isfinite(lobe)) or np.any(lobe < 0):
                 raise ConfigError(f"{self.source or 'scatterers'}: lobe_exponent must be >= 0 for every point")
-            self.lobe_exponent = lobe
+            set_(self, "lobe_exponent", np.array(lobe, dtype=float))
+        for name in ("positions", "rcs", "normals", "lobe_exponent"):
+            a = getattr(self, name)
+            if a is not None:
+                a.setflags(write=False)
 
     @property
     def aspect_dependent(self):
