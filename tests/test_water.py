@@ -264,3 +264,24 @@ def test_fresnel_errors(args, msg):
         fresnel_reflection(*args)
     assert type(e.value) is ValueError and not isinstance(e.value, ConfigError)
     assert str(e.value) == msg
+
+
+@pytest.mark.parametrize("sea", [{"temperature_c": 8.0, "salinity_psu": 31.0},
+                                 {"permittivity": 72.0, "conductivity_s_m": 4.5}])
+def test_a_sea_surface_s_permittivity_at_another_carrier_follows_the_one_rule(sea):
+    """SeaSurface.permittivity_at (the Sionna backend's frequency change) gives, at the run's carrier, what the
+    build stage put in the surface, and at another carrier the independent formula: Debye-ITU sea water
+    (seawater_permittivity) or eps' - j sigma / (omega eps0) for explicit values."""
+    from shipsim import config
+    from shipsim.pipeline.build import build_sea_surface
+    from shipsim.sea.water import seawater_permittivity
+
+    s = build_sea_surface(config.validate({"sea": {"reflect": True, **sea}}).sea, 3.0e9)
+    assert s.permittivity_at(3.0e9) == s.permittivity
+    f = 9.4e9
+    if "permittivity" in sea:
+        want = complex(72.0, -4.5 / (2 * math.pi * f * EPS0))
+    else:
+        want = complex(seawater_permittivity(f, 8.0, 31.0))
+    assert s.permittivity_at(f) == pytest.approx(want, rel=1e-12)
+    assert abs(s.permittivity_at(f) - s.permittivity) > 1.0  # the carrier matters

@@ -43,11 +43,8 @@ def visibility_classes(positions, reference, rotation, radar_position, box_centr
     ``box_centre`` [3] and ``half_extents`` [3] [m] of the body-frame box."""
     from .base import SeaSurface
 
-    rp = np.asarray(radar_position, float)
-    img = SeaSurface.image(rp)
     z = positions[..., 2]
-    f = np.clip(z / np.maximum(z + rp[2], 1e-9), 0.0, 1.0)
-    spec = positions + (img[None, None, :] - positions) * f[..., None]
+    spec = SeaSurface.specular_point(np.asarray(radar_position, float), positions)
     c = reference + np.einsum("pij,j->pi", rotation, np.asarray(box_centre, float))
     loc = np.einsum("pni,pij->pnj", spec - c[:, None, :], rotation)
     inside = np.all(np.abs(loc) <= np.asarray(half_extents, float)[None, None, :] + margin, axis=2)

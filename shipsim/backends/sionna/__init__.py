@@ -93,16 +93,10 @@ class SionnaBackend(Backend):
     def _set_frequency(self, frequency):
         """Change the carrier [Hz]: the scene's frequency-dependent materials, the wavelength and the sea's
         permittivity."""
-        from ...sea.water import sea_permittivity
         from .scene import set_frequency
 
         self._wavelength = set_frequency(self._state, frequency)
-        sea = self._sea
-        if sea.explicit:
-            self._eps = sea_permittivity(float(frequency), sea.permittivity_real, sea.conductivity_s_m)
-        else:
-            self._eps = sea_permittivity(float(frequency), temperature_c=sea.temperature_c,
-                                         salinity_psu=sea.salinity_psu)
+        self._eps = complex(self._sea.permittivity_at(frequency))
 
     def _trace_plan(self, pos, ref, R):
         """Which pulses of a block to trace [P] bool (:func:`shipsim.backends.retrace.trace_plan`)."""
