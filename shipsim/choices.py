@@ -25,6 +25,8 @@ Polarization = Literal["V", "H"]
 PulseWindow = Literal["rect", "hann", "hamming", "blackman", "taylor", "blackmanharris"]
 #: spectrogram windows (shipsim.radar.processing)
 StftWindow = Literal["hann", "hamming", "blackman", "boxcar", "gaussian"]
+#: file formats of the figures (shipsim.plotting): PNG raster, PDF and SVG vector
+FigureFormat = Literal["png", "pdf", "svg"]
 #: slow-time signal from the range bins, besides a bin index (shipsim.radar.processing)
 RangeBinMode = Literal["sum", "incoherent"]
 #: Sionna re-trace schedules (shipsim.backends.retrace)
@@ -92,3 +94,4 @@ ISAR_AUTOFOCUS = get_args(IsarAutofocus)
 ISAR_SELECTIONS = get_args(IsarSelection)
 SWEEP_PRODUCTS = get_args(SweepProduct)
 SWEEP_EXECUTORS = get_args(SweepExecutor)
+FIGURE_FORMATS = get_args(FigureFormat)

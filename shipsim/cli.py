@@ -14,6 +14,7 @@ import sys
 import warnings
 from pathlib import Path
 
+from .choices import FIGURE_FORMATS
 from .cmdline import check_out as _check_out
 from .cmdline import check_space as _check_space
 from .cmdline import show_warnings as _show_warnings
@@ -105,41 +106,41 @@ def cmd_run(args):
     out = _check_out(args.out)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        p = build.plan(cfg, to_file=True)  # every check of the run, before any output folder is made
-        files = _outputs(p, out)
+        plan = build.plan(cfg, to_file=True)  # every check of the run, before any output folder is made
+        files = _outputs(plan, out)
         for f in files.values():  # refuse before any pulse, so nothing is lost or half-done
             io.check_writable(f, args.overwrite)
-        _check_space(out, p.estimates["file_bytes"])
-        bar = _Bar(p.name, not args.quiet and (sys.stderr.isatty() or args.progress))
-        if isinstance(p.rao, build.PendingBEM) and not args.quiet:  # solved before the first pulse: say so
-            p.rao.on_solve = lambda panels: _BemBar(panels, enabled=sys.stderr.isatty(),
+        _check_space(out, plan.estimates["file_bytes"])
+        bar = _Bar(plan.name, not args.quiet and (sys.stderr.isatty() or args.progress))
+        if isinstance(plan.rao, build.PendingBEM) and not args.quiet:  # solved before the first pulse: say so
+            plan.rao.on_solve = lambda panels: _BemBar(panels, enabled=sys.stderr.isatty(),
                                                     label="BEM solve of the hull's RAOs (cached for later runs)")
         out.mkdir(parents=True, exist_ok=True)
         try:
             # echoes stream into the result file block by block: memory stays bounded for any record length
             with io.ResultWriter(files["result"], overwrite=args.overwrite) as sink:
-                res = run(None, progress=bar, plan=p, sink=sink)
+                res = run(None, progress=bar, plan=plan, sink=sink)
         finally:
             bar.close()
-        if p.products.figures:
+        if plan.products.figures:
             from . import plotting
 
             with io.ResultView(files["result"]) as ds:  # reads only what the figures draw
                 plotting.all_figures(ds, out, overwrite=args.overwrite, spectrum=res.spectrum, rao=res.rao)
-            if p.isar is not None:
+            if plan.isar is not None:
                 from .isar.plots import run_figures
 
                 run_figures(res, out, overwrite=args.overwrite)
     _show_warnings(caught)
-    print(f"shipsim: {p.name}: {res.info['num_pulses']} pulses x {res.info['num_range_bins']} range bins, "
-          f"{res.info['num_scatterers']} scatterers, backend {p.backend.name}, "
+    print(f"shipsim: {plan.name}: {res.info['num_pulses']} pulses x {res.info['num_range_bins']} range bins, "
+          f"{res.info['num_scatterers']} scatterers, backend {plan.backend.name}, "
           f"{res.info['timing_s']['total']:.2f} s; reference SNR {res.info['snr_reference_db']:.1f} dB")
     for c in res.cases:
         m = c.metrics
         print(f"  case {c.name:<8} micro-Doppler extent {m['extent_hz']:7.2f} Hz  rms {m['rms_hz']:6.2f} Hz  "
               f"spectrogram -20 dB spread {m['spectrogram_extent_20db_hz']:6.2f} Hz  "
               f"roll std {math.degrees(m['std_roll']):.2f} deg  pitch std {math.degrees(m['std_pitch']):.2f} deg")
-    print(f"  {build.stft_summary(p.stft, p.radar.prf)}")
+    print(f"  {build.stft_summary(plan.stft, plan.radar.prf)}")
     for f in files.values():
         print(f"  wrote {f}")
     return 0
@@ -151,16 +152,16 @@ def cmd_validate(args):
     cfg = _load(args.scenario)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        p = build.plan(cfg, to_file=True)  # the same checks as a run, before its first pulse
+        plan = build.plan(cfg, to_file=True)  # the same checks as a run, before its first pulse
     _show_warnings(caught)
-    gib = p.estimates["memory_bytes"] / 2**30
-    print(f"shipsim: {args.scenario}: valid ({p.name}, backend {p.backend.name}, {p.num_pulses} pulses x "
-          f"{p.window.num_bins} range bins, cases {p.case_names}, about {gib:.2f} GiB)")
-    print(f"  {build.stft_summary(p.stft, p.radar.prf)}")
-    if isinstance(p.rao, build.PendingBEM):
+    gib = plan.estimates["memory_bytes"] / 2**30
+    print(f"shipsim: {args.scenario}: valid ({plan.name}, backend {plan.backend.name}, {plan.num_pulses} pulses x "
+          f"{plan.window.num_bins} range bins, cases {plan.case_names}, about {gib:.2f} GiB)")
+    print(f"  {build.stft_summary(plan.stft, plan.radar.prf)}")
+    if isinstance(plan.rao, build.PendingBEM):
         from .motion.bem import expected_solve_s
 
-        n = p.rao.panels()
+        n = plan.rao.panels()
         lo, hi = expected_solve_s(n)
         print(f"  RAOs: a BEM solve of about {n} panels runs before the first pulse (expected {human_duration(lo)} to "
               f"{human_duration(hi)} on 2 cores; cached for later runs)")
@@ -464,11 +465,11 @@ def cmd_sweep_report(args):
 def cmd_ship(args):
     """``shipsim ship [SCENARIO]``: the run's ship as built and loaded (ship.hull), from its own hydrostatics."""
     from . import config
-    from .pipeline.build import build_hull
+    from .pipeline.build import scenario_hull
     from .resources import scenario_path
 
     cfg = config.load(scenario_path(args.scenario)) if args.scenario else config.validate({})
-    m = build_hull(cfg.ship, cfg.scene)
+    m = scenario_hull(cfg)
     s = m.summary()
     rows = [("ship", s["ship"]), ("hull", f"{s['hull']} (mesh sha256 {s['mesh_sha256'][:16]})")]
     for key, label, unit, fmt in (
@@ -519,7 +520,7 @@ def build_parser():
     pl.add_argument("result")
     pl.add_argument("--out", default=None, help="folder for the figures (default: the result's folder)")
     pl.add_argument("--overwrite", action="store_true", help="replace existing figures")
-    pl.add_argument("--format", default=None, choices=("png", "pdf", "svg"),
+    pl.add_argument("--format", default=None, choices=FIGURE_FORMATS,
                     help="figure format (default: the result's outputs.figure_format)")
     pl.add_argument("--dpi", default=None, type=_dpi, help="figure resolution [dots per inch], 50-1200 (default: "
                                                            "the result's outputs.figure_dpi)")

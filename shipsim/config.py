@@ -39,7 +39,7 @@ from .choices import (DOFS, RANGE_BIN_MODES, ClutterKind, Dof, EarthModel, Lengt
                       Polarization,
                       PulseWindow, RangeBinMode, RangeGate, RaoSource, RetraceMode, RoughnessKind, SeaPathMode,
                       ShipModel, HullForm, Loading, BowForm, SternForm, SectionForm, SpectrumKind, SpreadingKind, StftWindow)
-from .choices import IsarAlignment, IsarAutofocus, IsarFormation, IsarSelection, IsarWindow
+from .choices import FigureFormat, IsarAlignment, IsarAutofocus, IsarFormation, IsarSelection, IsarWindow
 
 #: the largest seed (HDF5 and numpy both take it as a signed 64-bit attribute)
 MAX_SEED = 2**63 - 1
@@ -570,7 +570,7 @@ class Outputs(_Section):
 
     raw_iq: Flag = Field(False, description="synthesise and keep raw fast-time IQ (FFT matched filter)")
     figures: Flag = Field(True, description="draw the figures (docs/results.md)")
-    figure_format: Annotated[Literal["png", "pdf", "svg"], TEXT] = Field(
+    figure_format: Annotated[FigureFormat, TEXT] = Field(
         "png", description="file format of the figures: png (raster at figure_dpi), pdf or svg (vector; their "
                            "images at figure_dpi); shipsim plot --format redraws in another")
     figure_dpi: Annotated[Integer, In(50, 1200)] = Field(150, description="resolution of the figures [dots per "

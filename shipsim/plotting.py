@@ -15,7 +15,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from .choices import DOFS
+from .choices import DOFS, FIGURE_FORMATS
 from .io import atomic_write, check_writable
 
 
@@ -32,7 +32,7 @@ def pyplot():
 #: default resolution of the saved raster figures [dots per inch] (``outputs.figure_dpi``, ``shipsim plot --dpi``)
 DPI = 150
 #: figure file formats: PNG (raster, at the dpi), PDF and SVG (vector; their images embedded at the dpi)
-FORMATS = ("png", "pdf", "svg")
+FORMATS = FIGURE_FORMATS
 #: the colour map of every image (perceptually uniform; docs/results.md)
 CMAP = "viridis"
 #: PNG encoder options (PIL): zlib level 1 encodes the three figures of a run in about 0.09 s against 0.15 s at the

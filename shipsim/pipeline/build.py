@@ -70,6 +70,12 @@ _HULLS = {}
 MAX_HULL_FACES = 200_000
 
 
+def scenario_hull(cfg):
+    """The scenario's :class:`shipsim.ship.model.HullModel` (:func:`build_hull` of its ``ship`` section and its
+    scene), for ``shipsim ship``: the command reads the plan's builders, never the scenario."""
+    return build_hull(cfg.ship, cfg.scene)
+
+
 def build_hull(ship, scene=None):
     """The run's :class:`shipsim.ship.model.HullModel` from the ``ship`` section (``ship.hull``, ``ship.loading``,
     ``ship.parametric``, and the particulars a hull is rebuilt with: docs/ship-model.md); ``scene``: the run's
@@ -286,12 +292,19 @@ def build_sea_surface(sea, carrier, polarization="V", hs=0.0):
     return SeaSurface(reflect=bool(sea.reflect), permittivity=eps, explicit=sea.permittivity is not None,
                       permittivity_real=sea.permittivity, conductivity_s_m=sea.conductivity_s_m,
                       temperature_c=sea.temperature_c, salinity_psu=sea.salinity_psu, polarization=polarization,
-                      roughness=getattr(sea, "roughness", "none"), sigma_h=float(hs) / 4, wavelength=C0 / carrier)
+                      roughness=sea.roughness, sigma_h=float(hs) / 4, wavelength=C0 / carrier)
 
 
-def build_clutter(cfg, radar, window, track, scat, spectrum):
+def speed_and_encounter_angle(cfg):
+    """(ship speed through the water [m/s], encounter angle chi of the waves [rad]) of a scenario: ``ship.speed_kn``
+    and ``sea.heading_deg`` at the config's edge, converted here once (docs/conventions.md)."""
+    return cfg.ship.speed_kn * KNOT, math.radians(cfg.sea.heading_deg)
+
+
+def build_clutter(cfg, radar, window, track, scat, spectrum, chi):
     """The clutter cells of the run (:func:`shipsim.clutter.source.build_cells`), or None for ``sea.clutter:
-    off``; returns (cells, notices): the models' validity warnings as one-line notices."""
+    off``; ``chi`` the waves' encounter angle [rad] (:func:`speed_and_encounter_angle`; the course is the
+    track's); returns (cells, notices): the models' validity warnings as one-line notices."""
     sea = cfg.sea
     if sea.clutter == "off":
         return None, []
@@ -303,8 +316,8 @@ def build_clutter(cfg, radar, window, track, scat, spectrum):
     inputs = ClutterInputs(model=sea.clutter, polarization=cfg.radar.polarization,
                            azimuth_beamwidth=math.radians(cfg.radar.azimuth_beamwidth_deg),
                            elevation_beamwidth=math.radians(cfg.radar.elevation_beamwidth_deg),
-                           earth=cfg.geometry.earth, course=math.radians(cfg.course_deg),
-                           chi=math.radians(sea.heading_deg), shape=sea.clutter_shape,
+                           earth=cfg.geometry.earth, course=float(track.course),
+                           chi=float(chi), shape=sea.clutter_shape,
                            texture_time_s=float(sea.clutter_texture_time_s),
                            texture_length_m=float(sea.clutter_texture_length_m),
                            velocity_spread_m_s=float(sea.clutter_velocity_spread_m_s),
@@ -371,13 +384,13 @@ def receive_window(cfg, track, radar, scat, t, block=None):
     hi_b = rb.max(axis=1) + reach + tail
     shift = np.floor((lo_b - lo_b[0]) / sp).astype(np.int64)
     start = lo_b[0] + shift * sp
-    nb = int(math.ceil(float(np.max(hi_b - start)) / sp)) + 1
-    if mode == "auto" and 2 * nb >= fixed.num_bins:
+    num_bins = int(math.ceil(float(np.max(hi_b - start)) / sp)) + 1
+    if mode == "auto" and 2 * num_bins >= fixed.num_bins:
         return fixed
-    return RangeWindow(tau0=2 * lo_b[0] / C0, num_bins=nb, spacing=sp, shift=shift)
+    return RangeWindow(tau0=2 * lo_b[0] / C0, num_bins=num_bins, spacing=sp, shift=shift)
 
 
-def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections, to_file=False, stft=None):
+def estimate(cfg, npulses, num_bins, nscat, ncases, num_samples_pulse, ndirections, to_file=False, stft=None):
     """Work and memory of a run [bytes, counts] (docs/errors.md). ``to_file``: the echoes, raw IQ and
     per-scatterer Doppler go to a result file block by block (``shipsim run``), so only a block of them is held
     (all echoes still, for the incoherent spectrogram). ``stft``: the spectrogram's (length, hop, nfft) [pulses]
@@ -389,14 +402,14 @@ def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections, to
     held = min(npulses, BLOCK_PULSES) if to_file else npulses  # pulses of echoes held per case
     per = 1 if to_file else ncases
     est = {
-        "echo_bytes": (npulses * ncases if pr.range_bins == "incoherent" else held * per) * nb * 16,
-        "noise_bytes": min(npulses, BLOCK_PULSES) * nb * 16 * 2 if cfg.radar.noise else 0,
+        "echo_bytes": (npulses * ncases if pr.range_bins == "incoherent" else held * per) * num_bins * 16,
+        "noise_bytes": min(npulses, BLOCK_PULSES) * num_bins * 16 * 2 if cfg.radar.noise else 0,
         "doppler_bytes": held * per * nscat * 8,
         "slow_time_bytes": npulses * 16 * ncases,
         "motion_bytes": npulses * 6 * 8 * 3 * ncases,
-        "raw_bytes": held * per * (nb + num_samples_pulse) * 16 if cfg.outputs.raw_iq else 0,
-        "spectrogram_cells": frames * nfft * ncases * (nb if pr.range_bins == "incoherent" else 1),
-        "range_doppler_bytes": (min(pr.cpi_pulses, npulses) * nb * 24 * ncases if cfg.outputs.range_doppler
+        "raw_bytes": held * per * (num_bins + num_samples_pulse) * 16 if cfg.outputs.raw_iq else 0,
+        "spectrogram_cells": frames * nfft * ncases * (num_bins if pr.range_bins == "incoherent" else 1),
+        "range_doppler_bytes": (min(pr.cpi_pulses, npulses) * num_bins * 24 * ncases if cfg.outputs.range_doppler
                                 else 0),
         "motion_components": ncomp,
         "motion_component_samples": float(ncomp) * npulses * ncases * 3,
@@ -404,8 +417,8 @@ def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections, to
         "rao_evaluations": float(ndirections) * 20001 * (5 if ndirections > 1 or cfg.sea.spreading != "none" else 1)
                            + float(ncomp),
     }
-    raw_file = npulses * (nb + num_samples_pulse) * 8 * ncases if cfg.outputs.raw_iq else 0
-    est["file_bytes"] = (npulses * (nb * 8 + nscat * 4) * ncases + raw_file
+    raw_file = npulses * (num_bins + num_samples_pulse) * 8 * ncases if cfg.outputs.raw_iq else 0
+    est["file_bytes"] = (npulses * (num_bins * 8 + nscat * 4) * ncases + raw_file
                          + est["spectrogram_cells"] * 4 + npulses * 6 * 8 * 2 * ncases)  # float32, uncompressed
     est["memory_bytes"] = (est["echo_bytes"] + est["noise_bytes"] + est["doppler_bytes"] + est["motion_bytes"]
                            + est["slow_time_bytes"]
@@ -413,7 +426,7 @@ def estimate(cfg, npulses, nb, nscat, ncases, num_samples_pulse, ndirections, to
     return est
 
 
-def check_limits(est, npulses, nb, nscat, ncases):
+def check_limits(est, npulses, num_bins, nscat, ncases):
     """Refuse a run past :data:`LIMITS`, naming the key to change and the numbers."""
     gib = 2**30
     if est["spectrogram_cells"] > LIMITS["spectrogram_cells"]:
@@ -422,7 +435,7 @@ def check_limits(est, npulses, nb, nscat, ncases):
                           "raise spectrogram_hop or lower spectrogram_nfft")
     if est["memory_bytes"] > LIMITS["memory_bytes"]:
         raise ConfigError(f"duration_s: the run needs about {est['memory_bytes'] / gib:.1f} GiB "
-                          f"({npulses} pulses x {nb} range bins x {nscat} scatterers x {ncases} cases, raw IQ, "
+                          f"({npulses} pulses x {num_bins} range bins x {nscat} scatterers x {ncases} cases, raw IQ, "
                           f"spectrograms), above the limit {LIMITS['memory_bytes'] / gib:.0f} GiB; shorten the run, "
                           "the range window or the products")
     if est["motion_components"] > LIMITS["motion_components"]:
@@ -558,7 +571,7 @@ def backend_spec(cfg, ctx_kw):
     from ..backends import registry
 
     cls = _as_config_error("backend", registry.get, cfg.backend)
-    user = dict(getattr(cfg, "backend_options", None) or {})
+    user = dict(cfg.backend_options or {})
     section = cfg.backend if cfg.backend in type(cfg).model_fields else None
     if section is not None:  # a built-in's options: its own, already validated, scenario section
         if user:
@@ -602,7 +615,7 @@ def plan(cfg, to_file=False):
     hull = build_hull(cfg.ship, cfg.scene)
     part, rao = build_ship(cfg.ship, cfg.scene, hull)
     notices = []
-    speed = cfg.ship.speed_kn * KNOT
+    speed, chi = speed_and_encounter_angle(cfg)
     table_speeds = getattr(rao, "speed", None)
     if table_speeds is not None and speed > float(np.max(table_speeds)) * (1 + 1e-9):
         notices.append(f"ship.speed_kn: {cfg.ship.speed_kn:g} kn is above the fastest speed of the RAO table "
@@ -612,8 +625,6 @@ def plan(cfg, to_file=False):
         scat = build_scatterers(cfg.ship, rngs["mesh"], hull, radar.wavelength,
                                 math.atan2(float(cfg.radar.height_m), float(cfg.geometry.range_m)))
     notices += [str(w.message) for w in caught]  # e.g. the loaders' SubmergedScatterersWarning
-    if cfg.scene is not None and not os.path.isfile(cfg.scene):
-        raise ConfigError(f"scene: {cfg.scene}: scene file not found")
     track = ShipTrack((float(cfg.geometry.range_m), 0.0, 0.0), math.radians(cfg.course_deg), speed)
     npulses = cfg.num_pulses
     t = np.arange(npulses) / radar.prf
@@ -624,7 +635,6 @@ def plan(cfg, to_file=False):
     if isinstance(rb, int) and not (0 <= rb < window.num_bins):
         raise ConfigError(f"processing.range_bins: bin {rb} outside the window of {window.num_bins} bins")
     cases = tuple(CaseSpec(name=n, dofs=tuple(d)) for n, d in cfg.run_cases)
-    chi = math.radians(cfg.sea.heading_deg)
     ndir = direction_bins(chi, cfg.sea.spreading, cfg.sea.spreading_s, cfg.sea.num_directions)[0].size
     rule = (stft_window_rule(cases, spectrum, rao, part, speed, chi, scat, radar, track, t)
             if pr.spectrogram_length == "auto" else None)
@@ -642,7 +652,7 @@ def plan(cfg, to_file=False):
         est["memory_bytes"] += est["isar_echo_bytes"]
     check_limits(est, npulses, window.num_bins, len(scat), len(cases))
     sea = build_sea_surface(cfg.sea, radar.carrier, cfg.radar.polarization, getattr(spectrum, "hs", 0.0))
-    clutter, clutter_notes = build_clutter(cfg, radar, window, track, scat, spectrum)
+    clutter, clutter_notes = build_clutter(cfg, radar, window, track, scat, spectrum, chi)
     notices += clutter_notes
     from ..ship.model import mesh_file
 
@@ -750,5 +760,4 @@ def sea_inputs(resolved):
     from ..config import validate
 
     sc = validate({k: v for k, v in resolved.items() if k not in ("cases",)})
-    return (build_spectrum(sc.sea), build_ship(sc.ship, sc.scene)[1], sc.ship.speed_kn * KNOT,
-            math.radians(sc.sea.heading_deg))
+    return (build_spectrum(sc.sea), build_ship(sc.ship, sc.scene)[1], *speed_and_encounter_angle(sc))
