@@ -198,6 +198,47 @@ def test_a_member_that_raises_is_recorded_and_the_rest_complete(reference, tmp_p
     assert_same_store(ref, out)
 
 
+# -- the spine: a sweep reads its members' scenarios only in its builder -------------------------------------
+@pytest.mark.filterwarnings("ignore")
+def test_a_sweep_run_reads_scenarios_only_in_the_builders(tmp_path, monkeypatch):
+    """Every attribute read of a Scenario (or one of its sections) while ``shipsim sweep`` validates and runs a tiny
+    serial sweep (two members, every product a member's plan gives the store's axes of: metrics, spectrogram,
+    echo) comes from the builders (issue 18, tests/test_spine.py): the engine and the store read the members'
+    plans, their provenance and what spec.py hands them, never a Scenario. Recorded as test_spine.py does, by
+    wrapping the models' attribute access."""
+    from test_spine import BUILDERS, _scenario_models
+
+    readers = {}
+
+    def wrap(cls):
+        orig = cls.__getattribute__
+
+        def getattribute(self, name):
+            f = sys._getframe(1)
+            mod = f.f_globals.get("__name__", "")
+            if mod.startswith("shipsim") and mod not in BUILDERS and not name.startswith("__"):
+                readers.setdefault(mod, set()).add(f"{type(self).__name__}.{name}")
+            return orig(self, name)
+
+        monkeypatch.setattr(cls, "__getattribute__", getattribute)
+
+    for cls in _scenario_models():
+        wrap(cls)
+    f = _write(tmp_path, "name: spine\n"
+                         "base: {duration_s: 0.5, outputs: {figures: false}, motion: {num_frequencies: 20}}\n"
+                         "grid: {sea.heading_deg: [0, 90]}\n"
+                         "products: [metrics, spectrogram, echo]\n"
+                         "executor: serial\n", "spine.yaml")
+    out = tmp_path / "spine.zarr"
+    assert main(["sweep", str(f), "--store", str(out), "--quiet"]) == 0
+    monkeypatch.undo()  # the store read back below is no part of the run
+    assert readers == {}, readers
+    done, err = store.status(out)
+    assert done.shape == (2, 1) and done.all() and not any(err.ravel())
+    ds = store.open_dataset(out)
+    assert [json.loads(str(c))["sea"]["heading_deg"] for c in ds["config_json"].values[:, 0]] == [0, 90]
+
+
 # -- the store target and the limits ------------------------------------------------------------------------
 def test_store_target_refusals(reference, tmp_path, capsys):
     f, ref = reference

@@ -321,12 +321,12 @@ def bench_po_wideband(quick=False):
 
             def run(**opts):
                 ctx = dataclasses.replace(p.backend.context, hull_mesh=mesh,
-                                          options=Po(**{**cfg.po.model_dump(), **opts}))
+                                          options=Po(**{**p.backend.context.options.model_dump(), **opts}))
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")  # the part is an open mesh (a notice)
                     be = PoBackend(ctx)
                     tm = {}
-                    echo = np.concatenate([b.echo for b in simulate(p, model, be, streams(cfg.seed), timings=tm)
+                    echo = np.concatenate([b.echo for b in simulate(p, model, be, streams(p.seed), timings=tm)
                                            if hasattr(b, "echo")])
                 return echo, tm["paths"] + tm["echo"], be
 
@@ -353,7 +353,7 @@ def bench_po_wideband(quick=False):
             full = plan(cfg.override(po={"sea_paths": True}))
             be = full.backend.build()
             tm = {}
-            for _ in simulate(full, build_motion(full), be, streams(cfg.seed), timings=tm):
+            for _ in simulate(full, build_motion(full), be, streams(full.seed), timings=tm):
                 pass
             t = tm["paths"] + tm["echo"]
             cols = be.stats.get("nodes", be.stats["columns"]) // max(1, -(-n // 1000))
@@ -483,7 +483,7 @@ def bench_sweep(quick=False):
         t_setup = time.perf_counter() - t0
         extra = []
         for i in (0, n // 2, n - 1):
-            md = sw.member_config(i).model_dump(mode="python", exclude_unset=True)
+            md = sw.member_dict(i)
             res = scenario.run(config.validate(md))
             t0 = time.perf_counter()
             config.validate(md)

@@ -111,9 +111,9 @@ def member_values(res, sg_cases, products, nbins=None):
                      / (2 * float(o["omega_eff_truth"][0])) if o["omega_eff_truth"][0] > 0 else np.nan)
             lab.append([v[k] for k in _store.ISAR_LABELS])
         out["isar_truth"] = np.asarray(lab)
-    if "echo" in products:
-        nb = res.ranges.size
-        pad = (nbins or nb) - nb
+    if "echo" in products:  # padded with NaN to the store's range bins (the most any grid point's window has)
+        member_bins = res.ranges.size
+        pad = (nbins or member_bins) - member_bins
         e = np.stack([c.echo for c in res.cases])
         out["echo_re"] = np.pad(e.real.astype(np.float32), ((0, 0), (0, 0), (0, pad)), constant_values=np.nan)
         out["echo_im"] = np.pad(e.imag.astype(np.float32), ((0, 0), (0, 0), (0, pad)), constant_values=np.nan)
@@ -127,16 +127,17 @@ def _one_line(e):
 
 
 def compute_member(cfg_dict, sg_cases, products, nbins=None):
-    """Run one member's scenario (a dict as :meth:`Scenario.override` leaves it). Returns (values, config_json)."""
-    from .. import config
-    from ..pipeline.run import run
+    """Run one member's scenario (the mapping :meth:`shipsim.sweep.spec.Sweep.member_dict` gives), from its plan
+    (:func:`shipsim.sweep.spec.member_plan`). Returns (values, config_json): config_json the plan's provenance
+    (the member's resolved scenario)."""
+    from ..pipeline.run import execute
+    from .spec import member_plan
 
-    cfg = config.validate(cfg_dict)
-    cfg_json = json.dumps(cfg.to_dict(), sort_keys=True)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # aliasing and notices are per-run messages; the metrics keep max_abs_hz
-        res = run(cfg)
-    return member_values(res, sg_cases, products, nbins), cfg_json
+        plan = member_plan(cfg_dict)
+        res = execute(plan)
+    return member_values(res, sg_cases, products, nbins), plan.provenance
 
 
 def run_member(store_path, index, cfg_dict, sg_cases, products, nbins=None, pin=False):
@@ -293,7 +294,7 @@ def _run_sweep(sw, path, t_start, kind, nworkers, sched, client, action, allow_l
     # the first pending member runs here before anything is written: its time gives the estimate
     first = pending[0]
     t0 = time.perf_counter()
-    cfg0 = sw.member_config(first).model_dump(mode="python", exclude_unset=True)
+    cfg0 = sw.member_dict(first)
     try:
         vals0, cfg0_json = compute_member(cfg0, sw.spectrogram_cases, sw.products, nbins)
         vals0.update(error="", done=True)
@@ -344,8 +345,7 @@ def _hms(s):
 
 
 def _args(sw, flat, path, nbins, pin):
-    cfg = sw.member_config(flat).model_dump(mode="python", exclude_unset=True)
-    return (str(path), sw.index(flat), cfg, list(sw.spectrogram_cases), list(sw.products), nbins, pin)
+    return (str(path), sw.index(flat), sw.member_dict(flat), list(sw.spectrogram_cases), list(sw.products), nbins, pin)
 
 
 def _record(sw, flat, r, bar, summary):
@@ -404,9 +404,8 @@ def _run_dask(sw, path, members, nbins, bar, summary, kind, nworkers, sched, clu
                 r = f.result()
             except Exception as e:  # noqa: BLE001 - a worker that died: recorded by the parent
                 err = f"worker lost: {_one_line(e)}"
-                cfg = sw.member_config(flat)
                 _store.write_member(path, sw.index(flat), {"error": err, "done": False,
-                                                          "config_json": json.dumps(cfg.to_dict(), sort_keys=True),
+                                                          "config_json": sw.member_provenance(flat),
                                                           "software": software()})
                 r = {"error": err}
             _record(sw, flat, r, bar, summary)

@@ -32,16 +32,19 @@ import itertools
 import json
 import math
 import os
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from typing import Annotated, Any, ClassVar, Optional
 
+import annotated_types
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+from pydantic_core import PydanticCustomError
 
 from ..choices import SWEEP_EXECUTORS, SWEEP_PRODUCTS, SweepExecutor, SweepProduct
-from ..config import MAX_SEED, NAME_RE, Text, fail as _fail_here
+from ..config import MAX_SEED, NAME_RE, In, Text, fail as _fail_here
 from ..errors import ConfigError, short_repr
 
 TOP_KEYS = ("name", "description", "base", "overrides", "grid", "zip", "seeds", "seed", "products",
@@ -104,6 +107,9 @@ class Sweep:
     limits: dict
     source: str | None = None
     raw: dict = field(default_factory=dict)
+    #: most range bins of any grid point's receive window (its plan's ``window.num_bins``): the echo product's
+    #: ``range_bin`` dimension (a member with fewer is padded); set by :func:`_check_points`
+    range_bins: int = 0
     _seeds: np.ndarray | None = field(default=None, repr=False)
 
     @property
@@ -156,6 +162,17 @@ class Sweep:
         """The member's validated scenario (the base with its grid point's keys and its seed)."""
         return self.base.override(self.member_overrides(flat))
 
+    def member_dict(self, flat):
+        """The member's scenario as the mapping a worker validates and plans (:func:`member_plan`): the keys the
+        base and the member set, plain Python values (picklable; the store keeps it as the config of a member that
+        fails before its plan exists)."""
+        return self.member_config(flat).model_dump(mode="python", exclude_unset=True)
+
+    def member_provenance(self, flat):
+        """The member's resolved scenario as JSON, as its plan's ``provenance`` holds it (the store's
+        ``config_json`` of a member whose worker was lost, without planning it here)."""
+        return json.dumps(self.member_config(flat).to_dict(), sort_keys=True)
+
     def label(self, flat):
         """``sea_state=4 heading_deg=30 seed=2``: the member's place in the grid."""
         idx = self.index(flat)
@@ -170,6 +187,16 @@ class Sweep:
 
 def _fail(path, msg):
     raise ConfigError(f"{path}: {msg}" if path else msg)
+
+
+def member_plan(cfg_dict):
+    """The :class:`shipsim.pipeline.plan.Plan` of a member's scenario mapping (:meth:`Sweep.member_dict`), on
+    whichever process runs the member: validated and planned here, the sweep's builder, so that the engine reads
+    only the plan (its ``provenance`` is the member's resolved scenario, JSON)."""
+    from .. import config
+    from ..pipeline import build
+
+    return build.plan(config.validate(cfg_dict))
 
 
 def _keyed_error(e, key, where):
@@ -284,9 +311,31 @@ def _is_int(v):
     return isinstance(v, int) and not isinstance(v, bool)
 
 
-def _positive(v):
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0
+def _is_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
+
+def _typed(kind, check):
+    """BeforeValidator of a bounded sweep key's type (as config's leaf types check theirs: a bool is no integer, a
+    float no integer, a number is finite); its bound is a pydantic constraint on the field (``Field(ge=1)``,
+    :func:`shipsim.config.In`). Refused as the error type ``sweep_type``, which :func:`format_error` words with
+    the key's bound, as it does the constraint's own errors: ``must be an integer >= 1 (...), got 2.5``."""
+
+    def check_type(v):
+        if not check(v):
+            raise PydanticCustomError("sweep_type", "must be {kind}", {"kind": kind})
+        return v
+
+    check_type.what = kind
+    return BeforeValidator(check_type)
+
+
+#: an int (not a bool, not a float); a finite int or float (not a bool)
+Integer = Annotated[int, _typed("an integer", _is_int)]
+IntegerOrNull = Optional[Integer]
+Number = Annotated[float, _typed("a number", _is_number)]
+#: pydantic's error types of a bound (Field(gt=..., ge=..., ...), In(lo, hi))
+_BOUND_ERRORS = ("greater_than", "greater_than_equal", "less_than", "less_than_equal")
 
 AxisValues = Annotated[list, BeforeValidator(_axis_values)]
 
@@ -296,8 +345,8 @@ class Limits(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     KNOWN_IN_ORDER: ClassVar[bool] = True
-    store_gib: Annotated[float, _checked(_positive, "a number > 0")] = LIMITS["store_gib"]
-    hours: Annotated[float, _checked(_positive, "a number > 0")] = LIMITS["hours"]
+    store_gib: Number = Field(LIMITS["store_gib"], gt=0)
+    hours: Number = Field(LIMITS["hours"], gt=0)
 
 
 class SweepFile(BaseModel):
@@ -315,18 +364,14 @@ class SweepFile(BaseModel):
     overrides: Annotated[dict[Any, Any], _keys("a mapping of config keys to values")] = {}
     grid: Annotated[dict[Any, AxisValues], _keys("a mapping of config keys to lists of values")] = {}
     zip: Annotated[dict[Any, dict[Any, AxisValues]], BeforeValidator(_zip_groups)] = {}
-    seeds: Annotated[int, _checked(lambda v: _is_int(v) and v >= 1,
-                                   "an integer >= 1 (replicates per grid point)")] = 1
-    seed: Annotated[int, _checked(lambda v: _is_int(v) and 0 <= v <= MAX_SEED,
-                                  f"an integer in [0, {MAX_SEED}] (the root of the members' SeedSequence)")] = 0
+    seeds: Integer = Field(1, ge=1, description="replicates per grid point")
+    seed: Annotated[Integer, In(0, MAX_SEED)] = Field(0, description="the root of the members' SeedSequence")
     products: Annotated[list[SweepProduct], _checked(lambda v: isinstance(v, list) and bool(v),
                                                      f"a non-empty list from {list(PRODUCTS)}")] = ["metrics"]
     spectrogram_cases: Annotated[Optional[list], _checked(lambda v: v is None or (isinstance(v, list) and bool(v)),
                                                           "a non-empty list of case names")] = None
     executor: SweepExecutor = "auto"
-    workers: Annotated[Optional[int], _checked(
-        lambda v: v is None or (_is_int(v) and v >= 1),
-        f"an integer >= 1 or null (the machine's {os.cpu_count()} cores)")] = None
+    workers: IntegerOrNull = Field(None, ge=1, description=f"the machine's {os.cpu_count()} cores")
     scheduler: Annotated[Optional[str], BeforeValidator(lambda v: v if v is None else check_scheduler(None, v))] \
         = None
     limits: Annotated[Limits, BeforeValidator(lambda v: {} if v is None else v if isinstance(v, (dict, Limits))
@@ -341,6 +386,44 @@ class SweepFile(BaseModel):
         if self.spectrogram_cases is not None and "spectrogram" not in self.products:
             _fail_here("spectrogram_cases: given without 'spectrogram' in products")
         return self
+
+
+def _bound_words(meta):
+    """``>= 1``, ``> 0``, ``in [0, 9]`` from a key's constraint objects (their values as written)."""
+    b = {}
+    for m in meta:
+        for attr in ("gt", "ge", "lt", "le"):
+            if getattr(m, attr, None) is not None and isinstance(m, (annotated_types.BaseMetadata,
+                                                                      annotated_types.Interval)):
+                b[attr] = getattr(m, attr)
+    lo = ("[", b["ge"]) if "ge" in b else ("(", b["gt"]) if "gt" in b else None
+    hi = (b["le"], "]") if "le" in b else (b["lt"], ")") if "lt" in b else None
+    if lo and hi:
+        return f"in {lo[0]}{lo[1]}, {hi[0]}{hi[1]}"
+    if lo:
+        return f"{'>=' if lo[0] == '[' else '>'} {lo[1]}"
+    if hi:
+        return f"{'<=' if hi[1] == ']' else '<'} {hi[0]}"
+    return ""
+
+
+def format_error(err):
+    """One line from a pydantic ValidationError of :class:`SweepFile`: :func:`shipsim.config.format_error`'s, except
+    that a bounded key (:func:`_typed` and a constraint) says its type, bound and meaning (the field's description)
+    whichever of them a value breaks: ``seeds: must be an integer >= 1 (replicates per grid point), got 0``."""
+    from ..config import _loc_path, _lookup, _metadata, format_error as scenario_format_error
+
+    e = err.errors(include_url=False)[0]
+    if e["type"] == "sweep_type" or e["type"] in _BOUND_ERRORS:
+        loc = tuple(e["loc"])
+        field, tp = _lookup(SweepFile, loc)
+        meta = _metadata(field, tp)
+        kind = next((m.func.what for m in meta if isinstance(m, BeforeValidator) and hasattr(m.func, "what")), None)
+        if kind is not None:
+            null = " or null" if type(None) in typing.get_args(tp) else ""
+            note = f" ({field.description})" if field is not None and field.description else ""
+            return f"{_loc_path(loc)}: must be {kind} {_bound_words(meta)}{null}{note}, got {short_repr(e['input'])}"
+    return scenario_format_error(err, SweepFile)
 
 
 def _layout(sf):
@@ -448,8 +531,6 @@ def validate(user, source=None):
     """Validate a sweep mapping (as read from YAML) into a :class:`Sweep`; ``source`` the file (relative paths).
     The keys first (:class:`SweepFile`), then what needs the base scenario: each axis value alone on it (errors
     name the value's index), the cases, and every grid point (:func:`_check_points`)."""
-    from ..config import format_error
-
     if not isinstance(user, dict):
         _fail("sweep", f"must be a mapping, got {short_repr(user)}")
     folder = Path(source).resolve().parent if source is not None else None
@@ -458,7 +539,7 @@ def validate(user, source=None):
     try:
         sf = SweepFile.model_validate(user)
     except ValidationError as e:
-        raise ConfigError(format_error(e, SweepFile)) from None
+        raise ConfigError(format_error(e)) from None
     name = sf.name
     if name is None:
         name = Path(source).stem if source is not None else "sweep"
@@ -534,14 +615,14 @@ def _common_window(base, axes):
             d.update(a.at(i))
         label = " ".join(f"{k}={short_repr(v, 30)}" for k, v in d.items())
         try:
-            p = _plan_of(base.override(d), label)
+            point_plan = _plan_of(base.override(d), label)
         except ConfigError:
             return base  # the point is refused with its own message by _check_points
-        rule = p.stft.rule
+        rule = point_plan.stft.rule
         if rule is None:  # the grid sets the window itself
             return base
         ts += [t for t in (rule["t_lo_s"], rule["t_hi_s"]) if math.isfinite(t)]
-        prf, npulses = p.radar.prf, p.num_pulses
+        prf, npulses = point_plan.radar.prf, point_plan.num_pulses
     if prf is None:
         return base
     rule = build.combine_window_rule({}, ts, prf, npulses)
@@ -568,7 +649,9 @@ def _check_points(sw):
             cfg = sw.base.override(d)
         except ConfigError as e:
             raise ConfigError(f"grid point ({label}): {e}") from None
-        shp = shapes(_plan_of(cfg, label), sw.products)
+        point_plan = _plan_of(cfg, label)
+        sw.range_bins = max(sw.range_bins, point_plan.window.num_bins)
+        shp = shapes(point_plan, sw.products)
         if ref is None:
             ref = (label, shp)
         else:
@@ -584,9 +667,12 @@ def _check_points(sw):
 
 
 def shapes(plan, products):
-    """What must agree over the grid, from a member's :class:`shipsim.pipeline.plan.Plan`: pulses, the PRF [Hz]
-    (the slow-time axis), and the spectrogram's Doppler [Hz] and frame [s] axes (when kept)."""
+    """What must agree over the grid, from a member's :class:`shipsim.pipeline.plan.Plan`: pulses, the PRF [Hz],
+    the echo's slow-time axis (the plan's pulse times ``t`` [s], when kept), and the spectrogram's Doppler [Hz] and
+    frame [s] axes (when kept)."""
     out = {"pulses": plan.num_pulses, "prf": float(plan.radar.prf)}
+    if "echo" in products:
+        out["slow time axis"] = np.asarray(plan.t)
     if "isar" in products:  # one image per case and member: the scenario's isar section, one window
         if plan.isar is None or plan.isar.selection == "sequence":
             _fail("products", "'isar' keeps one ISAR image per case: the base scenario needs isar.enabled: true "

@@ -170,8 +170,9 @@ def template(sw, echo_bins=None):
                                 {"units": "m", "long_name": "range from the mean-track reference point"})
         coords["isar_label"] = ("isar_label", np.asarray(list(ISAR_LABELS)), {"doc": json.dumps(ISAR_LABELS)})
     if "echo" in sw.products:
-        P = sw.raw["_shapes"]["pulses"]
-        coords["slow_time"] = ("slow_time", np.arange(P) / sw.raw["_shapes"]["prf"], {"units": "s"})
+        # the plan's pulse times (every grid point's agree: spec.shapes)
+        coords["slow_time"] = ("slow_time", np.asarray(sw.raw["_shapes"]["slow time axis"], dtype=float),
+                               {"units": "s"})
         coords["range_bin"] = ("range_bin", np.arange(echo_bins))
     sdt = np.dtypes.StringDType()
     coords = {k: (d, v.astype(sdt) if v.dtype.kind == "U" else v, *rest) for k, (d, v, *rest) in
@@ -186,15 +187,10 @@ def template(sw, echo_bins=None):
 
 
 def echo_bins(sw):
-    """Range bins of the echo product: the most any grid point's receive window needs (smaller ones are padded)."""
-    import itertools
-
-    from ..pipeline import build
-
-    nb = 0
-    for gi in itertools.product(*[range(len(a)) for a in sw.axes]):
-        nb = max(nb, build.plan(sw.base.override(sw.point_overrides(gi))).window.num_bins)
-    return nb
+    """Range bins of the echo product: the most any grid point's receive window needs (smaller ones are padded),
+    from the grid points' plans (:attr:`shipsim.sweep.spec.Sweep.range_bins`, found when the sweep was
+    validated)."""
+    return sw.range_bins
 
 
 def nbytes(ds):
