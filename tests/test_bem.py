@@ -353,10 +353,10 @@ def test_s175_head_seas_against_shipx_fine(request):
 # ------------------------------------------------------------------------------------------ cache, package
 def test_bem_table_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("SHIPSIM_CACHE_DIR", str(tmp_path))
-    assert bem.cache_dir() == tmp_path
+    assert bem.cache_dir() == tmp_path / "bem"  # its own folder under the cache root, as every cache's
     kw = dict(omega=[0.5, 1.0], headings_deg=[0.0, 90.0], max_panel_size=4.0)
     t1 = bem.bem_table(landing_craft_hull(), LCU_1610, **kw)
-    files = list(tmp_path.glob("bem_*.csv"))
+    files = list((tmp_path / "bem").glob("bem_*.csv"))
     assert len(files) == 1 and "cache_key" in files[0].read_text()
 
     def boom(*a, **k):
@@ -384,7 +384,7 @@ def test_bem_progress_per_frequency_changes_no_bit(tmp_path, monkeypatch):
             assert np.array_equal(a[dof], b[dof]), dof
     t1 = bem.bem_table((v, f), LCU_1610, progress=lambda d, n: None, **kw)
     t2 = bem.bem_table((v, f), LCU_1610, **kw)  # the cache hit: same key with or without a callback
-    assert len(list(tmp_path.glob("bem_*.csv"))) == 1
+    assert len(list((tmp_path / "bem").glob("bem_*.csv"))) == 1
     assert np.array_equal(t1.values["roll"], t2.values["roll"])
     lo, hi = bem.expected_solve_s(868)
     assert lo == pytest.approx(22.3) and hi == pytest.approx(117.5)
@@ -528,7 +528,7 @@ def test_bem_run_of_a_user_hull_solves_once_then_hits_the_cache(tmp_path, monkey
     with pytest.warns(RuntimeWarning, match="clipped"):
         model = build.build_motion(p)
     assert np.all(np.isfinite(model.coef))
-    tables = list((tmp_path / "cache").glob("bem_*.csv"))
+    tables = list((tmp_path / "cache" / "bem").glob("bem_*.csv"))
     assert len(tables) == 1
     # at 11 kn in following seas (w_e -> 0) the keeping-spring surge of this barge passes 10 m/m: clipped, and the
     # table says so in its provenance header

@@ -862,8 +862,6 @@ def mesh_file(model, folder=None):
     """A PLY file of the model's mesh (the ``po`` and Sionna backends' hull): the packaged ``lcu1610.ply`` when it
     is this mesh, else a content-addressed file in the cache (``$SHIPSIM_CACHE_DIR/hulls`` or
     ``~/.cache/shipsim/hulls``), written atomically once. Returns the path (str)."""
-    import os
-
     from ..resources import mesh_path
     from .mesh import read_mesh, write_ply
 
@@ -874,10 +872,9 @@ def mesh_file(model, folder=None):
         if pv.shape == v.shape and pf.shape == f.shape and np.array_equal(pv, v) and np.array_equal(pf, f):
             return str(packaged)
     if folder is None:
-        env = os.environ.get("SHIPSIM_CACHE_DIR")
-        base = Path(env).expanduser() if env else Path(os.environ.get("XDG_CACHE_HOME") or
-                                                       Path.home() / ".cache") / "shipsim"
-        folder = base / "hulls"
+        from .. import cache
+
+        folder = cache.root() / "hulls"
     folder = Path(folder)
     digest = hashlib.sha256(np.ascontiguousarray(v, "<f8").tobytes() + np.ascontiguousarray(f, "<i8").tobytes())
     path = folder / f"{model.name}_{digest.hexdigest()[:20]}.ply"

@@ -53,7 +53,7 @@ Pipeline (all in shipsim's body frame: x forward, y port, z up, calm waterline z
 
 The table (:func:`write_rao_table`) is shipsim's CSV (``load_rao_table``) with a ``speed_m_s`` column when
 several speeds are given, and a provenance header of ``#`` lines. :func:`bem_table` caches it under
-``$SHIPSIM_CACHE_DIR`` or ``~/.cache/shipsim/bem``. ``shipsim rao --default --out TABLE`` (or ``python -m
+``$SHIPSIM_CACHE_DIR/bem`` or ``~/.cache/shipsim/bem``. ``shipsim rao --default --out TABLE`` (or ``python -m
 shipsim.motion.bem``, the same command) solves the default ship's table into TABLE; run from a source checkout,
 ``shipsim rao --default --overwrite`` without ``--out`` regenerates the packaged LCU table
 ``shipsim/data/rao/lcu1610_bem.csv``. Neither ever writes into an installed package (:func:`table_destination`).

@@ -87,12 +87,11 @@ def write_rao_table(path, omega, heading, values, *, speeds=None, header=None):
 
 
 def cache_dir():
-    """The BEM table cache folder: $SHIPSIM_CACHE_DIR, else ~/.cache/shipsim/bem (XDG_CACHE_HOME honoured)."""
-    env = os.environ.get("SHIPSIM_CACHE_DIR")
-    if env:
-        return Path(env).expanduser()
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "shipsim" / "bem"
+    """The BEM table cache folder: ``bem`` under the cache root (:func:`shipsim.cache.root`:
+    $SHIPSIM_CACHE_DIR/bem, else ~/.cache/shipsim/bem, XDG_CACHE_HOME honoured)."""
+    from ... import cache
+
+    return cache.root() / "bem"
 
 
 def _capytaine_version():
