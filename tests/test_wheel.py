@@ -46,7 +46,7 @@ def test_wheel_has_the_package_data(installed):
         assert (data / rel).is_file(), rel
     # the benchmarks are in the wheel; the doc-writing studies (the repository's studies/) are not
     assert sorted(p.name for p in (target / "shipsim" / "studies").glob("*.py")) == [
-        "__init__.py", "accuracy.py", "bench.py", "clutter_bench.py", "po_limit.py"]
+        "__init__.py", "accuracy.py", "bench.py", "clutter_bench.py", "po_limit.py", "progress.py"]
     assert not (target / "studies").exists()
 
 
