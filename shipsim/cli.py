@@ -614,9 +614,17 @@ def build_parser():
     return p
 
 
-def main(argv=None):
+def main(argv=None, _exiting=False):
+    """The command line in this process: returns the exit status (0, 2 for bad input, 130 after Ctrl-C).
+    Called again in one process (a notebook, a test), each call starts with no Ctrl-C remembered and leaves the
+    SIGINT handler as it found it. ``_exiting`` (:func:`entry`): the process ends right after, so a Ctrl-C stays
+    ignored once one has been reported."""
+    import signal
+
     global _CTRL_C_SEEN
     _CTRL_C_SEEN = False  # a fresh command (main may be called again in one process)
+    main_thread = _in_main_thread()
+    before = signal.getsignal(signal.SIGINT) if main_thread else None
     try:
         args = build_parser().parse_args(argv)  # a Ctrl-C during the parser's imports is an interruption too
         return args.func(args)
@@ -625,18 +633,43 @@ def main(argv=None):
         return 2
     except KeyboardInterrupt:
         return _interrupted()
-    except RuntimeError as e:  # Ctrl-C inside a class body being built (an import) arrives wrapped
-        if isinstance(e.__cause__ or e.__context__, KeyboardInterrupt):
+    except Exception as e:  # noqa: BLE001 - a Ctrl-C can arrive wrapped: re-raised unless it is one
+        if _caused_by_ctrl_c(e):
             return _interrupted()
         raise
+    finally:
+        if main_thread and not _exiting and before is not None:
+            signal.signal(signal.SIGINT, before)
+
+
+def _caused_by_ctrl_c(e):
+    """Whether the exception ``e`` stands for a Ctrl-C: a KeyboardInterrupt in its chain of causes (Python wraps
+    one raised inside a class body being built in a RuntimeError, numba one raised while it loads a cached kernel
+    in a SystemError)."""
+    seen = set()
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
+
+
+def _in_main_thread():
+    """Whether this is the main thread (the only one where a SIGINT handler may be set)."""
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
 
 
 def _interrupted():
-    """Report Ctrl-C and ignore any further one, so that the exit status stays 130 while the process ends."""
+    """Report Ctrl-C and ignore any further one until :func:`main` returns, so that the exit status stays 130
+    while the command (and, under :func:`entry`, the process) ends."""
     import signal
 
     global _CTRL_C_SEEN
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if _in_main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
     print("shipsim: interrupted", file=sys.stderr)
     _CTRL_C_SEEN = True
     return 130
@@ -659,14 +692,21 @@ def _on_ctrl_c(signum, frame):
 def entry():
     """The ``shipsim`` command (console script, ``python -m shipsim``): :func:`main`, then the process's exit.
     Ctrl-C raises KeyboardInterrupt as Python's own handler does, and is also remembered (:data:`_CTRL_C_SEEN`).
-    After a Ctrl-C the command has already removed what it was writing, and the process ends at once with status
-    130 once its output is flushed: an interpreter finalizing after a start-up cut short inside numba's or
-    HDF5's initialisation sometimes crashed (status -11) or re-raised the signal (-2) instead of exiting 130."""
+    After a Ctrl-C that stopped the command (status 130) it has already removed what it was writing, and the
+    process ends at once once its output is flushed: an interpreter finalizing after a start-up cut short inside
+    numba's or HDF5's initialisation sometimes crashed (status -11) or re-raised the signal (-2) instead of
+    exiting 130. (A Ctrl-C lost after the run's last block, inside a callback, does not stop a command that then
+    finishes: it exits 0 with its files complete.)"""
     import signal
 
     signal.signal(signal.SIGINT, _on_ctrl_c)
-    code = main()
-    if _CTRL_C_SEEN:
+    try:
+        code = main(_exiting=True)
+    except BaseException:  # an error out of an initialisation that a Ctrl-C cut short is that Ctrl-C
+        if not _CTRL_C_SEEN:
+            raise
+        code = _interrupted()
+    if code == 130 and _CTRL_C_SEEN:
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(130)

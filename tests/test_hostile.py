@@ -154,6 +154,23 @@ def test_a_new_command_forgets_an_earlier_ctrl_c(monkeypatch, capsys):
     assert not cli._CTRL_C_SEEN
 
 
+def test_an_interrupted_command_leaves_ctrl_c_working_in_its_process(monkeypatch, capsys):
+    """main() stopped by Ctrl-C returns 130 and puts the SIGINT handler back as it found it (it ignores further
+    Ctrl-Cs only while it ends): a second command in the same process can still be stopped."""
+    import signal
+
+    from shipsim import cli
+
+    def stopped(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "cmd_backends", stopped)
+    before = signal.getsignal(signal.SIGINT)
+    assert cli.main(["backends"]) == 130
+    assert "shipsim: interrupted" in capsys.readouterr().err
+    assert signal.getsignal(signal.SIGINT) is before
+
+
 def test_stale_temporaries_of_a_killed_run_are_removed(tmp_path):
     target = tmp_path / "r.nc"
     stale = tmp_path / ".r.nc.999999.abcd.tmp"  # left by a kill -9 (no such process)
@@ -400,3 +417,28 @@ def test_a_cad_fine_hull_mesh_is_refused_before_its_point_visibility_test(tmp_pa
     assert time.perf_counter() - t0 < 60
     assert err.count("\n") == 1 and err.startswith(f"shipsim: error: ship.hull {mesh}: the hull-point visibility"), err
     assert "ray-triangle tests, above the limit 2e+09" in err
+
+
+@pytest.mark.parametrize("wrapper", [RuntimeError, SystemError])
+def test_a_ctrl_c_that_arrives_wrapped_is_an_interruption(monkeypatch, capsys, wrapper):
+    """A KeyboardInterrupt that Python (RuntimeError: inside a class body being built) or numba (SystemError:
+    while it loads a cached kernel) wraps in another error stops the command with 130, no traceback; the same
+    error without a Ctrl-C behind it is not swallowed."""
+    from shipsim import cli
+
+    def wrapped(args):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as e:
+            raise wrapper("returned a result with an exception set") from e
+
+    monkeypatch.setattr(cli, "cmd_backends", wrapped)
+    assert cli.main(["backends"]) == 130
+    assert capsys.readouterr().err == "shipsim: interrupted\n"
+
+    def plain(args):
+        raise wrapper("a real error")
+
+    monkeypatch.setattr(cli, "cmd_backends", plain)
+    with pytest.raises(wrapper, match="a real error"):
+        cli.main(["backends"])
