@@ -1,5 +1,7 @@
 """Read-only containers for what a run's plan carries (:mod:`shipsim.pipeline.plan`): a stage cannot change what
-the next one reads. numpy only; picklable (a sweep's workers receive them)."""
+the next one reads. numpy only. A :class:`FrozenMap` is read-only again after a pickle round trip; a numpy array
+is not (numpy does not keep the flag): a plan is built where it is used, never sent to another process (a sweep's
+workers receive their member's scenario mapping and plan it themselves)."""
 
 from __future__ import annotations
 

@@ -6,7 +6,8 @@ import pytest
 from shipsim.errors import ConfigError
 from shipsim.ship.hull import landing_craft_hull
 from shipsim.ship.mesh import read_mesh, write_ply
-from shipsim.ship.scatterers import SubmergedScatterersWarning, landing_craft_scatterers, load_scatterers, sample_mesh
+from shipsim.ship.scatterers import (ScattererSet, SubmergedScatterersWarning, landing_craft_scatterers, load_scatterers,
+                                      sample_mesh)
 
 
 def test_builtin_landing_craft():
@@ -377,3 +378,22 @@ def test_states_kernel_matches_its_numpy_twins_bit_for_bit():
     p3, v3 = np.empty((3, n, 3)), np.empty((3, n, 3))
     states_kernel(Rz, b, np.zeros((3, 3)), np.zeros((3, 3)), np.tile([0, 0, om], (3, 1)), p3, v3)
     np.testing.assert_allclose(v3[1], (p3[2] - p3[0]) / (2 * h), rtol=0, atol=1e-7)
+
+
+def test_a_scatterer_set_keeps_read_only_copies_of_what_it_is_given():
+    """The set is frozen and its arrays are read-only copies: the caller's arrays stay writable and unchanged, a
+    list is accepted, and exponents without normals (isotropic points) are copied too."""
+    import dataclasses
+
+    pos, rcs, lobe = np.zeros((2, 3)), np.ones(2), np.array([1.0, 2.0])
+    s = ScattererSet(pos, rcs, lobe_exponent=lobe)
+    assert pos.flags.writeable and rcs.flags.writeable and lobe.flags.writeable
+    assert s.lobe_exponent is not lobe and not s.lobe_exponent.flags.writeable and not s.aspect_dependent
+    assert not s.positions.flags.writeable and not s.rcs.flags.writeable
+    pos[0, 0] = 5.0
+    assert s.positions[0, 0] == 0.0
+    assert ScattererSet(pos, rcs, lobe_exponent=[1.0, 2.0]).lobe_exponent.tolist() == [1.0, 2.0]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        s.rcs = rcs
+    with pytest.raises(ValueError):
+        s.positions[0, 0] = 1.0

@@ -132,8 +132,8 @@ def test_the_plan_is_typed_frozen_and_si():
     p = build.plan(cfg)
     assert isinstance(p, Plan)
     _check_frozen_and_typed(p)
-    _check_frozen_and_typed(build.plan(config.load(resources.scenario_path("paper_sea_state_4_clutter")).override(
-        {"duration_s": 1.0})))  # with clutter cells
+    assert "ClutterCells" in _check_frozen_and_typed(build.plan(config.load(resources.scenario_path(
+        "paper_sea_state_4_clutter")).override({"duration_s": 1.0})))  # with clutter cells
     with pytest.raises(dataclasses.FrozenInstanceError):
         p.seed = 3
     assert p.motion.chi == pytest.approx(np.radians(cfg.sea.heading_deg), abs=0)

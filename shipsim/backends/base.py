@@ -255,13 +255,21 @@ class Backend:
 def module_found(name):
     """Whether the module ``name`` (dotted: ``"sionna.rt"``) can be imported here, found on the import path
     without importing it or its packages (``importlib.util.find_spec`` of a dotted name imports the packages
-    above it: Sionna's took about 2 s)."""
+    above it: Sionna's took about 2 s). Below a package not imported yet it looks in the package's folders only:
+    a submodule that a package's ``__init__`` adds at import (a grown ``__path__``, a meta-path finder of its own)
+    is not seen until that package is imported."""
     import importlib.machinery
     import importlib.util
     import sys
 
     if name in sys.modules:
         return sys.modules[name] is not None
+    parent = name.rpartition(".")[0]
+    if parent and sys.modules.get(parent) is not None:  # its package already imported: asking costs nothing
+        try:
+            return importlib.util.find_spec(name) is not None
+        except (ImportError, ValueError):
+            return False
     first, *rest = name.split(".")
     try:
         spec = importlib.util.find_spec(first)

@@ -58,7 +58,7 @@ MAX_POINT_OFFSET_M = 1.0e4
 @dataclass(frozen=True)
 class ScattererSet:
     """Point scatterers. ``positions`` [m] shape [N, 3] in the body frame, ``rcs`` [m^2] shape [N],
-    ``labels`` list of N feature names.
+    ``labels`` the N feature names (a tuple).
 
     Optional aspect-dependent RCS: ``normals`` [N, 3] (body frame) and ``lobe_exponent`` [N] p >= 0 give
     sigma = rcs (max(0, n.u_in) max(0, n.u_out))^(p/2), u_in/u_out the unit vectors from the point towards where
@@ -109,6 +109,8 @@ class ScattererSet:
             if lobe.shape != (self.rcs.size,) or np.any(~np.isfinite(lobe)) or np.any(lobe < 0):
                 raise ConfigError(f"{self.source or 'scatterers'}: lobe_exponent must be >= 0 for every point")
             set_(self, "lobe_exponent", np.array(lobe, dtype=float))
+        elif self.lobe_exponent is not None:  # no normals: isotropic, the exponents kept as given (a copy)
+            set_(self, "lobe_exponent", np.array(self.lobe_exponent, dtype=float))
         for name in ("positions", "rcs", "normals", "lobe_exponent"):
             a = getattr(self, name)
             if a is not None:
