@@ -850,7 +850,9 @@ class Scenario(_Section):
         return getattr(self, "_source", None)
 
 
-def _loc_path(loc):
+def key_path(loc):
+    """The key path of a pydantic error location: ``sea.heading_deg``, ``cases[2].dofs`` (the one-line messages'
+    names; also the sweep file's, :func:`shipsim.sweep.spec.format_error`)."""
     s = ""
     for part in loc:
         if isinstance(part, int):
@@ -872,7 +874,7 @@ def _core(tp):
             return tp
 
 
-def _lookup(model, loc):
+def field_at(model, loc):
     """(FieldInfo or None, type) of the key at ``loc`` below ``model`` (list items and mapping values followed);
     (None, None) when ``loc`` leaves the models."""
     field, tp = None, model
@@ -893,7 +895,7 @@ def _lookup(model, loc):
 
 def _known(model, loc):
     """The keys of the mapping that holds ``loc`` (sorted, unless its model sets ``KNOWN_IN_ORDER``)."""
-    core = _core(_lookup(model, loc[:-1])[1])
+    core = _core(field_at(model, loc[:-1])[1])
     if not (isinstance(core, type) and issubclass(core, BaseModel)):
         return []
     names = list(core.model_fields)
@@ -912,7 +914,7 @@ def _choices_of(tp):
     return None
 
 
-def _metadata(field, tp):
+def field_metadata(field, tp):
     """Every metadata object of a field: its own and those of the Annotated types it is made of."""
     out = list(field.metadata) if field is not None else []
     while tp is not None:
@@ -954,7 +956,7 @@ def format_error(err: ValidationError, model=None):
     if typ == "shipsim":
         loc = loc + tuple(ctx.get("at") or ())
         msg = ctx["msg"]
-        path = _loc_path(loc)
+        path = key_path(loc)
         if not loc or msg.startswith(path + "."):  # a cross-field rule: the message names its keys
             return msg
     elif typ == "extra_forbidden":
@@ -970,12 +972,12 @@ def format_error(err: ValidationError, model=None):
                 value = float(value)
             except ValueError:
                 pass
-        msg = f"{_bound_text(typ, _metadata(*_lookup(model, loc)), ctx)}, got {short_repr(value)}"
-    elif typ == "literal_error" and _choices_of(_lookup(model, loc)[1]) is not None:
-        msg = f"must be one of {_choices_of(_lookup(model, loc)[1])}, got {got}"
+        msg = f"{_bound_text(typ, field_metadata(*field_at(model, loc)), ctx)}, got {short_repr(value)}"
+    elif typ == "literal_error" and _choices_of(field_at(model, loc)[1]) is not None:
+        msg = f"must be one of {_choices_of(field_at(model, loc)[1])}, got {got}"
     else:
         msg = f"{e['msg']}, got {got}"
-    path = _loc_path(loc)
+    path = key_path(loc)
     return f"{path}: {msg}" if path else msg
 
 
@@ -1043,7 +1045,7 @@ def reference_markdown():
     from .backends import registry
 
     def leaf_type(field, tp):
-        whats = [getattr(m.func, "what", None) for m in _metadata(field, tp) if isinstance(m, BeforeValidator)]
+        whats = [getattr(m.func, "what", None) for m in field_metadata(field, tp) if isinstance(m, BeforeValidator)]
         whats = [w for w in whats if w]
         if whats:
             return whats[-1]
@@ -1064,7 +1066,7 @@ def reference_markdown():
         if _choices_of(tp) is not None:
             return ", ".join(f"`{c}`" for c in _choices_of(tp))
         parts = []
-        for m in _metadata(field, tp):
+        for m in field_metadata(field, tp):
             if isinstance(m, annotated_types.Interval):
                 parts.append(f"[{m.ge}, {m.le}]")
             elif isinstance(m, annotated_types.Gt):

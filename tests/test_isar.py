@@ -521,6 +521,10 @@ def test_ideal_isar_of_a_run_puts_the_scatterers_where_the_truth_says(tmp_path):
     res = run(_cfg(selection="sequence", window_s=1.0, range_alignment="ideal", autofocus="ideal"))
     o = res.cases[0].isar
     assert o["image"].shape[0] == 4
+    # the plan's image axes (what a sweep's store is laid out by) are the images' own, bit for bit
+    assert np.array_equal(res.plan.isar.range_axis, o["range"]) and np.array_equal(res.plan.isar.doppler_axis,
+                                                                                    o["doppler"])
+    assert o["image"].shape[1:] == (res.plan.isar.doppler_axis.size, res.plan.isar.range_axis.size)
     rng, dop = o["range"], o["doppler"]
     checked = 0
     for w in range(4):

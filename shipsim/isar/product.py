@@ -32,6 +32,13 @@ from . import formation, metrics, scaling, selection, truth
 VIEW_CODES = {v: i for i, v in enumerate(truth.VIEW_TYPES)}
 
 
+def range_axis(range_cells, spacing):
+    """Range axis [m] [K] of an image of ``range_cells`` K cells of ``spacing`` [m] about the mean track (cell
+    K // 2 at 0)."""
+    K = int(range_cells)
+    return (np.arange(K) - K // 2) * float(spacing)
+
+
 def doppler_bins(spec):
     """Doppler bins of every image of a spec: ``doppler_bins``, else twice the longest window (at most 4096, at
     least the window)."""
@@ -97,6 +104,7 @@ def isar_case(spec, echo, t, prf, wavelength, spacing, range0, gate_offset, mean
     if not phase_removed:
         x = motion_compensate(x, mean_two_way, wavelength)
     K = int(spec.range_cells)
+    ranges = range_axis(K, spacing)  # [m] [K], the image's cells about the mean track
     margin = int(math.ceil(5.0 / spacing)) + 4
     mean_one = np.asarray(mean_two_way, float) / 2
     cpos = (mean_one - np.asarray(gate_offset, float) - range0) / spacing  # bin of the mean-track point per pulse
@@ -173,7 +181,7 @@ def isar_case(spec, echo, t, prf, wavelength, spacing, range0, gate_offset, mean
         c2 = time.perf_counter()
         tr = truth.truth_from_motion(track, series, body_points, radar_position, wavelength, s, n)
         c3 = time.perf_counter()
-        om, om_det = scaling.omega_from_chirp_rates(yf, prf, (np.arange(K) - K // 2) * spacing, wavelength)
+        om, om_det = scaling.omega_from_chirp_rates(yf, prf, ranges, wavelength)
         times["autofocus"] += c1 - c0
         times["formation"] += c2 - c1
         times["truth"] += c3 - c2
@@ -194,7 +202,7 @@ def isar_case(spec, echo, t, prf, wavelength, spacing, range0, gate_offset, mean
         out["omega_eff_data_reason"][i] = om_det["reason"] or ""
     timing.update(times)
     out["doppler"] = formation.doppler_axis(nfft, prf)
-    out["range"] = (np.arange(K) - K // 2) * spacing
+    out["range"] = ranges
     # the window-selection plot: contrast against the window centre at the chosen length
     if scan_len is not None:
         c0 = time.perf_counter()

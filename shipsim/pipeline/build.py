@@ -728,7 +728,8 @@ def isar_spec(cfg, npulses, radar, scat):
                     hop_pulses=max(hop, 1), max_windows=int(c.max_windows), min_spread=float(c.min_spread),
                     weight_spread=bool(c.weight_spread), max_variation=float(c.max_variation),
                     range_alignment=c.range_alignment, autofocus=c.autofocus, formation=c.formation,
-                    window=c.window, rid_pulses=rid, doppler_bins=c.doppler_bins, range_cells=int(cells))
+                    window=c.window, rid_pulses=rid, doppler_bins=c.doppler_bins, range_cells=int(cells),
+                    bin_spacing=float(radar.bin_spacing), prf=float(prf))
 
 
 def build_motion(plan, rng=None):

@@ -186,7 +186,8 @@ class IsarSpec:
     ``start_pulse`` (fixed), ``hop_pulses`` (sequence), ``max_windows``; ``min_spread`` [-] and ``weight_spread``
     (the max_contrast search's Doppler-spread rule); ``max_variation`` [-] (motion rule);
     ``range_alignment``, ``autofocus``, ``formation``, ``window`` (taper); ``rid_pulses`` (stft / spwvd window);
-    ``doppler_bins`` (None: 2x the window, at most 4096); ``range_cells`` of an image about the mean track."""
+    ``doppler_bins`` (None: 2x the window, at most 4096); ``range_cells`` of an image about the mean track;
+    ``bin_spacing`` [m] and ``prf`` [Hz] of the run, from which the images' axes follow."""
 
     selection: str
     window_pulses: int
@@ -205,6 +206,26 @@ class IsarSpec:
     rid_pulses: int
     doppler_bins: Optional[int]
     range_cells: int
+    #: the run's range-bin spacing [m] and PRF [Hz] (the images' axes: :attr:`range_axis`, :attr:`doppler_axis`)
+    bin_spacing: float
+    prf: float
+
+    @property
+    def range_axis(self):
+        """Range axis [m] [range_cells] of every image, about the mean track
+        (:func:`shipsim.isar.product.range_axis`)."""
+        from ..isar.product import range_axis
+
+        return range_axis(self.range_cells, self.bin_spacing)
+
+    @property
+    def doppler_axis(self):
+        """Doppler axis [Hz] of every image, ascending (:func:`shipsim.isar.product.doppler_bins` bins at the
+        PRF)."""
+        from ..isar.formation import doppler_axis
+        from ..isar.product import doppler_bins
+
+        return doppler_axis(doppler_bins(self), self.prf)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -416,18 +416,19 @@ def format_error(err):
     """One line from a pydantic ValidationError of :class:`SweepFile`: :func:`shipsim.config.format_error`'s, except
     that a bounded key (:func:`_typed` and a constraint) says its type, bound and meaning (the field's description)
     whichever of them a value breaks: ``seeds: must be an integer >= 1 (replicates per grid point), got 0``."""
-    from ..config import _loc_path, _lookup, _metadata, format_error as scenario_format_error
+    from ..config import field_at, field_metadata, key_path
+    from ..config import format_error as scenario_format_error
 
     e = err.errors(include_url=False)[0]
     if e["type"] == "sweep_type" or e["type"] in _BOUND_ERRORS:
         loc = tuple(e["loc"])
-        field, tp = _lookup(SweepFile, loc)
-        meta = _metadata(field, tp)
+        field, tp = field_at(SweepFile, loc)
+        meta = field_metadata(field, tp)
         kind = next((m.func.what for m in meta if isinstance(m, BeforeValidator) and hasattr(m.func, "what")), None)
         if kind is not None:
             null = " or null" if type(None) in typing.get_args(tp) else ""
             note = f" ({field.description})" if field is not None and field.description else ""
-            return f"{_loc_path(loc)}: must be {kind} {_bound_words(meta)}{null}{note}, got {short_repr(e['input'])}"
+            return f"{key_path(loc)}: must be {kind} {_bound_words(meta)}{null}{note}, got {short_repr(e['input'])}"
     return scenario_format_error(err, SweepFile)
 
 
@@ -682,11 +683,8 @@ def shapes(plan, products):
         if plan.isar is None or plan.isar.selection == "sequence":
             _fail("products", "'isar' keeps one ISAR image per case: the base scenario needs isar.enabled: true "
                               "and an isar.selection other than sequence")
-        from ..isar.formation import doppler_axis
-        from ..isar.product import doppler_bins
-
-        out["isar doppler axis"] = doppler_axis(doppler_bins(plan.isar), plan.radar.prf)
-        out["isar range axis"] = (np.arange(plan.isar.range_cells) - plan.isar.range_cells // 2) * plan.window.spacing
+        out["isar doppler axis"] = plan.isar.doppler_axis  # the plan's image axes
+        out["isar range axis"] = plan.isar.range_axis
     if "spectrogram" in products:
         out["doppler axis"] = np.asarray(plan.stft.doppler)
         out["frame axis"] = np.asarray(plan.stft.frames)
