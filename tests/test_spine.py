@@ -44,12 +44,10 @@ def _scenario_models():
     return out - {config.Sionna, config.Po}
 
 
-@pytest.mark.filterwarnings("ignore")
-def test_no_module_but_the_builders_reads_a_scenario(tmp_path, monkeypatch):
-    """Every attribute read of a Scenario (or one of its sections) while shipsim runs a scenario end to end from
-    the command line (plan, simulate, process, the result file, the figures, validate, the ship's particulars,
-    and a sweep's shape checks) comes from config or the build stage (a sweep's run: tests/test_sweep.py).
-    Recorded by wrapping the models' attribute access."""
+def record_scenario_reads(monkeypatch):
+    """Wrap the attribute access of every scenario model (:func:`_scenario_models`) for the rest of the test:
+    returns the dict module -> {"Model.attribute"} of the reads from shipsim modules outside :data:`BUILDERS`
+    (filled as they happen)."""
     readers = {}
 
     def wrap(cls):
@@ -66,6 +64,16 @@ def test_no_module_but_the_builders_reads_a_scenario(tmp_path, monkeypatch):
 
     for cls in _scenario_models():
         wrap(cls)
+    return readers
+
+
+@pytest.mark.filterwarnings("ignore")
+def test_no_module_but_the_builders_reads_a_scenario(tmp_path, monkeypatch):
+    """Every attribute read of a Scenario (or one of its sections) while shipsim runs a scenario end to end from
+    the command line (plan, simulate, process, the result file, the figures, validate, the ship's particulars,
+    and a sweep's shape checks) comes from config or the build stage (a sweep's run: tests/test_sweep.py).
+    Recorded by wrapping the models' attribute access."""
+    readers = record_scenario_reads(monkeypatch)
     from shipsim.cli import main
 
     import yaml

@@ -206,24 +206,9 @@ def test_a_sweep_run_reads_scenarios_only_in_the_builders(tmp_path, monkeypatch)
     echo) comes from the builders (issue 18, tests/test_spine.py): the engine and the store read the members'
     plans, their provenance and what spec.py hands them, never a Scenario. Recorded as test_spine.py does, by
     wrapping the models' attribute access."""
-    from test_spine import BUILDERS, _scenario_models
+    from test_spine import record_scenario_reads
 
-    readers = {}
-
-    def wrap(cls):
-        orig = cls.__getattribute__
-
-        def getattribute(self, name):
-            f = sys._getframe(1)
-            mod = f.f_globals.get("__name__", "")
-            if mod.startswith("shipsim") and mod not in BUILDERS and not name.startswith("__"):
-                readers.setdefault(mod, set()).add(f"{type(self).__name__}.{name}")
-            return orig(self, name)
-
-        monkeypatch.setattr(cls, "__getattribute__", getattribute)
-
-    for cls in _scenario_models():
-        wrap(cls)
+    readers = record_scenario_reads(monkeypatch)
     f = _write(tmp_path, "name: spine\n"
                          "base: {duration_s: 0.5, outputs: {figures: false}, motion: {num_frequencies: 20}}\n"
                          "grid: {sea.heading_deg: [0, 90]}\n"
