@@ -18,7 +18,7 @@ from .choices import FIGURE_FORMATS
 from .cmdline import check_out as _check_out
 from .cmdline import check_space as _check_space
 from .cmdline import show_warnings as _show_warnings
-from .errors import ConfigError, ShipsimError, human_duration
+from .errors import ConfigError, ShipsimError, caused_by_ctrl_c, human_duration
 
 
 def _outputs(plan, out):
@@ -634,25 +634,12 @@ def main(argv=None, _exiting=False):
     except KeyboardInterrupt:
         return _interrupted()
     except Exception as e:  # noqa: BLE001 - a Ctrl-C can arrive wrapped: re-raised unless it is one
-        if _caused_by_ctrl_c(e):
+        if caused_by_ctrl_c(e):
             return _interrupted()
         raise
     finally:
         if main_thread and not _exiting and before is not None:
             signal.signal(signal.SIGINT, before)
-
-
-def _caused_by_ctrl_c(e):
-    """Whether the exception ``e`` stands for a Ctrl-C: a KeyboardInterrupt in its chain of causes (Python wraps
-    one raised inside a class body being built in a RuntimeError, numba one raised while it loads a cached kernel
-    in a SystemError)."""
-    seen = set()
-    while e is not None and id(e) not in seen:
-        if isinstance(e, KeyboardInterrupt):
-            return True
-        seen.add(id(e))
-        e = e.__cause__ or e.__context__
-    return False
 
 
 def _in_main_thread():

@@ -63,3 +63,16 @@ def human_duration(seconds):
     if seconds < 5400:
         return f"{round(seconds / 60)} min"
     return f"{seconds / 3600:.1f} h"
+
+
+def caused_by_ctrl_c(e):
+    """Whether the exception ``e`` stands for a Ctrl-C: a KeyboardInterrupt in its chain of causes (Python wraps
+    one raised inside a class body being built in a RuntimeError, numba one raised while it loads a cached kernel
+    in a SystemError)."""
+    seen = set()
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False

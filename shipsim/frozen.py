@@ -18,14 +18,14 @@ def frozen_array(a, dtype=None):
 
 
 class FrozenMap(Mapping):
-    """A read-only mapping (name -> value) with the order it was given; arrays among its values are kept as
-    read-only copies. ``dict(m)`` gives a plain dict (e.g. for JSON)."""
+    """A read-only mapping (name -> value) with the order it was given; its values are made read-only by
+    :func:`freeze` (arrays as read-only copies, nested mappings and lists too). ``dict(m)`` gives a plain dict."""
 
     __slots__ = ("_d",)
 
     def __init__(self, items=(), **kw):
         d = dict(items, **kw)
-        object.__setattr__(self, "_d", {k: frozen_array(v) if isinstance(v, np.ndarray) else v for k, v in d.items()})
+        object.__setattr__(self, "_d", {k: freeze(v) for k, v in d.items()})
 
     def __getitem__(self, key):
         return self._d[key]
@@ -49,19 +49,12 @@ class FrozenMap(Mapping):
 def freeze(v):
     """``v`` made read-only all the way down: mappings -> :class:`FrozenMap`, lists and tuples -> tuples, arrays
     -> read-only copies; anything else as it is."""
+    if isinstance(v, FrozenMap):
+        return v
     if isinstance(v, Mapping):
-        return FrozenMap({k: freeze(x) for k, x in v.items()})
+        return FrozenMap(v)
     if isinstance(v, (list, tuple)):
         return tuple(freeze(x) for x in v)
     if isinstance(v, np.ndarray):
         return frozen_array(v)
-    return v
-
-
-def thaw(v):
-    """Plain dicts and lists of what :func:`freeze` made (for JSON)."""
-    if isinstance(v, Mapping):
-        return {k: thaw(x) for k, x in v.items()}
-    if isinstance(v, tuple):
-        return [thaw(x) for x in v]
     return v

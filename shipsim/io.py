@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 import os
 import tempfile
 from pathlib import Path
@@ -79,8 +80,6 @@ def _stored(name, arr):
 
 def _json_finite(v):
     """``v`` with every non-finite float turned into None (strict JSON)."""
-    from collections.abc import Mapping
-
     if isinstance(v, Mapping):
         return {k: _json_finite(x) for k, x in v.items()}
     if isinstance(v, (list, tuple)):

@@ -28,15 +28,15 @@ from __future__ import annotations
 
 import csv
 import hashlib
-from collections.abc import Mapping
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..constants import G, RHO_SEAWATER
-from ..errors import ConfigError, check_positive, short_repr
+from ..errors import ConfigError, caused_by_ctrl_c, check_positive, short_repr
 
 DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 ROTATIONS = ("roll", "pitch", "yaw")
@@ -347,7 +347,7 @@ def load_rao_table(path, _fast=True):
         key = cache.key_of({"table": hashlib.sha256(data).hexdigest(), "code": cache.code_digest(Path(__file__))})
         table = _table_from_arrays(cache.load("rao_tables", key), path)
     except (OSError, RuntimeError) as e:  # no source to digest, no home folder for the cache: parse, store nothing
-        if isinstance(e.__cause__ or e.__context__, KeyboardInterrupt):  # a Ctrl-C that arrived wrapped
+        if caused_by_ctrl_c(e):  # a Ctrl-C that arrived wrapped
             raise
         return _read_rao_table(path, _fast, data)
     if table is None:

@@ -40,9 +40,6 @@ def streams(seed):
     return {name: np.random.Generator(np.random.PCG64(s)) for name, s in zip(STREAMS, ss.spawn(len(STREAMS)))}
 
 
-_frozen = frozen_array
-
-
 @dataclass(frozen=True, kw_only=True)
 class RangeWindow:
     """The receive window: delay of bin 0 of the first block ``tau0`` [s], ``num_bins``, bin spacing ``spacing``
@@ -53,10 +50,10 @@ class RangeWindow:
     tau0: float
     num_bins: int
     spacing: float
-    shift: np.ndarray = field(default_factory=lambda: _frozen(np.zeros(1, np.int64)))
+    shift: np.ndarray = field(default_factory=lambda: frozen_array(np.zeros(1, np.int64)))
 
     def __post_init__(self):
-        object.__setattr__(self, "shift", _frozen(self.shift, np.int64))
+        object.__setattr__(self, "shift", frozen_array(self.shift, np.int64))
 
     @property
     def ranges(self):
@@ -108,8 +105,8 @@ class StftGeometry:
     rule: Optional[Mapping] = None
 
     def __post_init__(self):
-        object.__setattr__(self, "doppler", _frozen(self.doppler, float))
-        object.__setattr__(self, "frames", _frozen(self.frames, float))
+        object.__setattr__(self, "doppler", frozen_array(self.doppler, float))
+        object.__setattr__(self, "frames", frozen_array(self.frames, float))
         object.__setattr__(self, "rule", None if self.rule is None else freeze(self.rule))
 
     @property
@@ -127,8 +124,8 @@ class ReferenceTrack:
     bulk_doppler: np.ndarray
 
     def __post_init__(self):
-        object.__setattr__(self, "two_way_length", _frozen(self.two_way_length, float))
-        object.__setattr__(self, "bulk_doppler", _frozen(self.bulk_doppler, float))
+        object.__setattr__(self, "two_way_length", frozen_array(self.two_way_length, float))
+        object.__setattr__(self, "bulk_doppler", frozen_array(self.bulk_doppler, float))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -302,7 +299,7 @@ class Plan:
     isar: Optional[IsarSpec] = None
 
     def __post_init__(self):
-        object.__setattr__(self, "t", _frozen(self.t, float))
+        object.__setattr__(self, "t", frozen_array(self.t, float))
 
     @property
     def num_pulses(self):
